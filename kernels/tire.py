@@ -1,0 +1,102 @@
+"""Tire contact of the thesis model (listing ``sixwh_tire.m``), one tire of one lane."""
+
+import math
+
+from numba import njit
+
+W_SPIN_MIN_RPS = 0.0001
+"""Below this wheel angular speed (rad/s) the listing takes the rolling direction from the axle."""
+
+
+@njit(inline="always", error_model="numpy")
+def sign(x):
+    """MATLAB's sign for finite x: -1, 0 or 1."""
+    return 1.0 if x > 0.0 else (-1.0 if x < 0.0 else 0.0)
+
+
+@njit(inline="always", error_model="numpy")
+def saturate(x):
+    """min([x 1]) as Octave computes it (a NaN x gives 1)."""
+    return x if x < 1.0 else 1.0
+
+
+@njit(inline="always", error_model="numpy")
+def tire_contact(hub_x, hub_y, hub_z, hub_vx, hub_vy, hub_vz, wx, wy, wz, axle_x, axle_y,
+                 radius, stiffness, damping, mu, mu_rr, vsat_trac, vsat_lat, vsat_rr, tan_slope):
+    """Contact point height and contact force of one tire, global frame (z down).
+
+    Parameters
+    ----------
+    hub_x, hub_y, hub_z : float
+        Hub position, in.
+    hub_vx, hub_vy, hub_vz : float
+        Hub velocity, in/s.
+    wx, wy, wz : float
+        Wheel angular velocity, rad/s.
+    axle_x, axle_y : float
+        Horizontal components of the axle unit direction (used when the wheel is still).
+    radius, stiffness, damping : float
+        Tire radius (in), radial stiffness (lbf/in), radial damping (lbf*s/in).
+    mu, mu_rr : float
+        Adhesion and rolling-resistance coefficients.
+    vsat_trac, vsat_lat, vsat_rr : float
+        Slip speeds (in/s) at which traction, lateral force and rolling resistance saturate.
+    tan_slope : float
+        Tangent of the ground slope; the ground under x is at z = -tan_slope * x.
+
+    Returns
+    -------
+    contact_z : float
+        Height of the contact point (in, z down): the ground straight below the hub.
+    fx, fy, fz : float
+        Force of the ground on the tire, lbf; all zero when the hub is a radius or more
+        above the ground.
+    in_contact : bool
+
+    Notes
+    -----
+    The contact point is the hub projected vertically onto the ground, so the tire
+    normal is vertical even on the ramp (the listing's geometry). Normal force is
+    spring-damper, k (R - Re) - c v_n, unclamped; traction, lateral and rolling
+    resistance coefficients rise linearly with slip speed and saturate.
+    """
+    contact_z = -tan_slope * hub_x
+    rho_z = contact_z - hub_z  # rho = rC - rH = (0, 0, rho_z)
+    rolling_radius = abs(rho_z)
+    in_contact = rolling_radius < radius
+
+    w_norm = math.sqrt(wx * wx + wy * wy + wz * wz)
+    spinning = w_norm > W_SPIN_MIN_RPS
+    # velocity of the contact point relative to the hub: w x rho (axle x rho if still)
+    vc_x = (wy if spinning else axle_y) * rho_z
+    vc_y = -((wx if spinning else axle_x) * rho_z)
+    vc_norm = math.sqrt(vc_x * vc_x + vc_y * vc_y)
+    v_roll = vc_norm if spinning else 0.0
+
+    n_z = -(rho_z / rolling_radius)  # normal, ground to hub
+    r_x = -(vc_x / vc_norm)  # rolling direction
+    r_y = -(vc_y / vc_norm)
+    l_x = -(n_z * r_y)  # lateral = normal x rolling
+    l_y = n_z * r_x
+
+    v_nor = n_z * hub_vz
+    v_rol = r_x * hub_vx + r_y * hub_vy
+    v_lat = l_x * hub_vx + l_y * hub_vy
+
+    slip = v_roll - v_rol
+    mu_trac = mu * saturate(abs(slip) / vsat_trac)
+    mu_lat = mu * saturate(abs(v_lat) / vsat_lat)
+    mu_roll = mu_rr * saturate(v_roll / vsat_rr)
+
+    f_nor = stiffness * (radius - rolling_radius) - damping * v_nor
+    f_rol = mu_trac * f_nor * sign(slip) + (-(mu_roll * f_nor))
+    f_lat = -mu_lat * f_nor * sign(v_lat)
+
+    fx = f_rol * r_x + f_lat * l_x
+    fy = f_rol * r_y + f_lat * l_y
+    fz = f_nor * n_z
+    if not in_contact:
+        fx = 0.0
+        fy = 0.0
+        fz = 0.0
+    return contact_z, fx, fy, fz, in_contact
