@@ -1,4 +1,30 @@
 """Numba kernels of the six-wheel skid-steer model: pure computation on float64 arrays.
 
 Units throughout are the thesis's: inch, lbm, lbf, second, radian.
+
+Numba's on-disk cache keys a function on its own file only, so a change in a jitted
+callee defined in another file would load a stale kernel (numba issues 1833, 9483).
+Unless NUMBA_CACHE_DIR is set, the cache therefore lives in a folder named after a
+hash of every source file of this package.
 """
+
+import hashlib
+import os
+from pathlib import Path
+
+import numba
+
+
+def _sources_digest():
+    digest = hashlib.sha256()
+    for path in sorted(Path(__file__).parent.glob("*.py")):
+        digest.update(path.name.encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()[:16]
+
+
+SOURCES_DIGEST = _sources_digest()
+
+if not os.environ.get("NUMBA_CACHE_DIR"):
+    _cache_root = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache"))
+    numba.config.CACHE_DIR = str(_cache_root / "rollover-sweeper" / f"numba-{SOURCES_DIGEST}")

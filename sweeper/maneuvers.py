@@ -50,3 +50,17 @@ LISTING_PLANS = {
 
 LISTING_PEAKS = {"straight": 0.87, "jturn": 0.90, "lane_change": 1.02, "sturn_long": 1.02}
 """The ``speed`` each listing plan is built with."""
+
+
+def plan_names():
+    """Names accepted by ``plan_named``: the listing's plans and their mirrored versions."""
+    return tuple(LISTING_PLANS) + tuple(f"{name}_mirrored" for name in LISTING_PLANS)
+
+
+def plan_named(name):
+    """The plan called ``name``; a "_mirrored" suffix swaps left and right."""
+    if name in LISTING_PLANS:
+        return LISTING_PLANS[name]
+    if name.endswith("_mirrored") and name[: -len("_mirrored")] in LISTING_PLANS:
+        return LISTING_PLANS[name[: -len("_mirrored")]].mirrored()
+    raise KeyError(f"unknown maneuver {name!r}; known: {', '.join(plan_names())}")

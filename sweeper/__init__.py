@@ -1,0 +1,18 @@
+"""Rollover-onset sweeps of the thesis's six-wheel skid-steer vehicle.
+
+Units: inch, lbm, lbf, second; every column and parameter name carries its unit.
+"""
+
+from .maneuvers import LISTING_PEAKS, LISTING_PLANS, Plan, plan_named, plan_names
+from .rollout import Rollout, pack
+from .simulate import SUMMARY_COLUMNS, simulate, trajectories, trajectory
+from .thesis_vehicle import THESIS_VEHICLE, thesis_defaults
+from .vehicle import parameter_names, vehicle_parameters
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "LISTING_PEAKS", "LISTING_PLANS", "Plan", "Rollout", "SUMMARY_COLUMNS", "THESIS_VEHICLE",
+    "pack", "parameter_names", "plan_named", "plan_names", "simulate", "thesis_defaults",
+    "trajectories", "trajectory", "vehicle_parameters",
+]

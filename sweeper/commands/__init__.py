@@ -1,0 +1,1 @@
+"""Sub-commands of the ``sweeper`` command line: each module has ``add_parser`` and ``main``."""
