@@ -1,6 +1,7 @@
 """A rollout (one vehicle, one maneuver, one peak throttle) and its packing into kernel arrays."""
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -49,14 +50,14 @@ def check_plan(plan, where=""):
         bad = ~np.isfinite(values)
         if bad.any():
             raise ValueError(f"plan {plan.name!r}: {label}[{int(np.argmax(bad))}] must be finite, "
-                             f"got {values[bad][0]!r}{suffix}")
+                             f"got {float(values[bad][0])!r}{suffix}")
     if times[0] != 0.0:
-        raise ValueError(f"plan {plan.name!r}: times_s must start at 0, got {times[0]!r}{suffix}")
+        raise ValueError(f"plan {plan.name!r}: times_s must start at 0, got {float(times[0])!r}{suffix}")
     steps = np.diff(times)
     if (steps <= 0).any():
         k = int(np.argmax(steps <= 0)) + 1
-        raise ValueError(f"plan {plan.name!r}: times_s must increase, got {times[k]!r} after "
-                         f"{times[k - 1]!r} at row {k}{suffix}")
+        raise ValueError(f"plan {plan.name!r}: times_s must increase, got {float(times[k])!r} after "
+                         f"{float(times[k - 1])!r} at row {k}{suffix}")
 
 
 def check_run_settings(dt_s, overturn_roll_deg):
@@ -97,8 +98,13 @@ def pack(rollouts, dt_s):
     exit_mode = np.empty(n, dtype=np.int64)
     for i, rollout in enumerate(rollouts):
         where = f"rollout {i}"
+        if not isinstance(rollout.overrides, Mapping):
+            raise ValueError(f"overrides must be a dict of parameter name -> value, "
+                             f"got {rollout.overrides!r} ({where})")
         values = vehicle_parameters(rollout.overrides, where)
         params[i] = [values[name] for name in PARAM_NAMES]
+        if not isinstance(rollout.maneuver, (str, Plan)):
+            raise ValueError(f"maneuver must be a plan name or a Plan, got {rollout.maneuver!r} ({where})")
         try:
             plan = rollout.plan
         except KeyError as err:
