@@ -18,6 +18,8 @@ import numba
 def _sources_digest():
     digest = hashlib.sha256()
     for path in sorted(Path(__file__).parent.glob("*.py")):
+        if path.name == "reference.py":  # plain NumPy, nothing jitted
+            continue
         digest.update(path.name.encode())
         digest.update(path.read_bytes())
     return digest.hexdigest()[:16]

@@ -7,15 +7,21 @@ body-fixed angular velocity (rad/s), left and right wheel speeds (rad/s).
 
 This is the faithful variant: no w x (J w) term in the chassis's Euler equation, the
 wheel triplets' gyroscopic moments neglected, and the listing's order of operations.
+
+A block's derivative is three vectorized lane loops: the kinematics every tire needs,
+then the six tires (one loop per tire, so the tire code is compiled once), then the
+sums of forces and moments, the motors, and the accelerations.
 """
 
 from numba import njit
 
 from .layout import (
-    D_GC_OVER_JXX, D_GC_OVER_JYY, D_GC_OVER_JZZ, D_TAN_SLOPE, D_WMAX, GC_LBM_IN_PER_LBF_S2,
-    K_CONTACT, K_FWD_SPEED, K_LAT_ACC, K_LOAD, K_TC_L, K_TC_R, K_TM_L, K_TM_R, LANES, P_AXLE_L, P_AXLE_R,
-    P_CG, P_DAMP, P_GRAVITY, P_HUB, P_JL, P_JR, P_MASS, P_MU, P_MU_RR, P_RADIUS, P_STIFF,
-    P_TMAX, P_VSAT_LAT, P_VSAT_RR, P_VSAT_TRAC, Y, YD,
+    D_GC_OVER_JL, D_GC_OVER_JR, D_GC_OVER_JXX, D_GC_OVER_JYY, D_GC_OVER_JZZ, D_INV_MASS,
+    D_INV_VSAT_LAT, D_INV_VSAT_RR, D_INV_VSAT_TRAC, D_INV_WMAX, D_TAN_SLOPE, K_CONTACT,
+    K_FWD_SPEED, K_LAT_ACC, K_LOAD, K_TC_L, K_TC_R, K_TM_L, K_TM_R, KIN_A, KIN_AD,
+    KIN_AXLE_SIDE, KIN_COS_YAW, KIN_EULER_RATES, KIN_RD, KIN_RDD, KIN_SIN_YAW, KIN_W_SIDE,
+    LANES, P_AXLE_L, P_AXLE_R, P_CG, P_DAMP, P_GRAVITY, P_HUB, P_MASS, P_MU, P_MU_RR,
+    P_RADIUS, P_STIFF, P_TMAX, TIRE_OUT, TIRE_OUT_STRIDE, Y, YD,
 )
 from .motor import motor_torque
 from .throttle import throttle_at
@@ -24,59 +30,12 @@ from .trig import sin_cos
 
 
 @njit(inline="always", error_model="numpy")
-def _p(W, row, l):
-    return W[row * LANES + l]
-
-
-@njit(inline="always", error_model="numpy")
-def _tire_on_chassis(W, l, tire, A, Ad, rD, rdD, w_wheel, axle, rG):
-    """One tire's force and its moments about G and about its own hub, global frame.
-
-    Returns (fx, fy, fz, mGx, mGy, mGz, mHx, mHy, normal_force_lbf, in_contact).
-    """
-    a11, a12, a13, a21, a22, a23, a31, a32, a33 = A
-    d11, d12, d13, d21, d22, d23, d31, d32, d33 = Ad
-    sx = _p(W, P_HUB + 3 * tire, l)
-    sy = _p(W, P_HUB + 3 * tire + 1, l)
-    sz = _p(W, P_HUB + 3 * tire + 2, l)
-    hx = rD[0] + (a11 * sx + a12 * sy + a13 * sz)
-    hy = rD[1] + (a21 * sx + a22 * sy + a23 * sz)
-    hz = rD[2] + (a31 * sx + a32 * sy + a33 * sz)
-    vx = rdD[0] + (d11 * sx + d12 * sy + d13 * sz)
-    vy = rdD[1] + (d21 * sx + d22 * sy + d23 * sz)
-    vz = rdD[2] + (d31 * sx + d32 * sy + d33 * sz)
-    cz, fx, fy, fz, in_contact = tire_contact(
-        hx, hy, hz, vx, vy, vz, w_wheel[0], w_wheel[1], w_wheel[2], axle[0], axle[1],
-        _p(W, P_RADIUS, l), _p(W, P_STIFF, l), _p(W, P_DAMP, l), _p(W, P_MU, l),
-        _p(W, P_MU_RR, l), _p(W, P_VSAT_TRAC, l), _p(W, P_VSAT_LAT, l), _p(W, P_VSAT_RR, l),
-        _p(W, D_TAN_SLOPE, l))
-    # moment about G of the force at the contact point C = (hx, hy, cz)
-    dx = hx - rG[0]
-    dy = hy - rG[1]
-    dz = cz - rG[2]
-    mgx = dy * fz - dz * fy
-    mgy = dz * fx - dx * fz
-    mgz = dx * fy - dy * fx
-    # moment about the hub: C - H = (0, 0, cz - hz)
-    rho_z = cz - hz
-    mhx = -(rho_z * fy)
-    mhy = rho_z * fx
-    normal_force = -fz if in_contact else 0.0
-    return fx, fy, fz, mgx, mgy, mgz, mhx, mhy, normal_force, in_contact
-
-
-@njit(inline="always", error_model="numpy")
-def derivative_lane(W, l, t):
-    """Write the state derivative of lane l at time t (s) into rows YD, and the throttles,
-    motor torques (in*lbf), tire normal forces (lbf), contact flags and lateral
-    acceleration (in/s^2) into the K_* rows."""
-    x, y, z = W[(Y + 0) * LANES + l], W[(Y + 1) * LANES + l], W[(Y + 2) * LANES + l]
+def _kinematics(W, l):
+    """Attitude matrix, its derivative, Euler rates, wheel spins and the design point."""
     roll, pitch, yaw = W[(Y + 3) * LANES + l], W[(Y + 4) * LANES + l], W[(Y + 5) * LANES + l]
-    xd, yd, zd = W[(Y + 8) * LANES + l], W[(Y + 9) * LANES + l], W[(Y + 10) * LANES + l]
     wx, wy, wz = W[(Y + 11) * LANES + l], W[(Y + 12) * LANES + l], W[(Y + 13) * LANES + l]
-    thd_l, thd_r = W[(Y + 14) * LANES + l], W[(Y + 15) * LANES + l]
 
-    # attitude matrix A = Az Ay Ax and its derivative A skew(w)  (sixwh_makeA)
+    # A = Az Ay Ax and Ad = A skew(w)  (sixwh_makeA)
     sphi, cphi = sin_cos(roll)
     sth, cth = sin_cos(pitch)
     spsi, cpsi = sin_cos(yaw)
@@ -100,22 +59,40 @@ def derivative_lane(W, l, t):
     d31 = a32 * wz + a33 * -wy
     d32 = a31 * -wz + a33 * wx
     d33 = a31 * wy + a32 * -wx
-    A = (a11, a12, a13, a21, a22, a23, a31, a32, a33)
-    Ad = (d11, d12, d13, d21, d22, d23, d31, d32, d33)
+    W[(KIN_A + 0) * LANES + l] = a11
+    W[(KIN_A + 1) * LANES + l] = a12
+    W[(KIN_A + 2) * LANES + l] = a13
+    W[(KIN_A + 3) * LANES + l] = a21
+    W[(KIN_A + 4) * LANES + l] = a22
+    W[(KIN_A + 5) * LANES + l] = a23
+    W[(KIN_A + 6) * LANES + l] = a31
+    W[(KIN_A + 7) * LANES + l] = a32
+    W[(KIN_A + 8) * LANES + l] = a33
+    W[(KIN_AD + 0) * LANES + l] = d11
+    W[(KIN_AD + 1) * LANES + l] = d12
+    W[(KIN_AD + 2) * LANES + l] = d13
+    W[(KIN_AD + 3) * LANES + l] = d21
+    W[(KIN_AD + 4) * LANES + l] = d22
+    W[(KIN_AD + 5) * LANES + l] = d23
+    W[(KIN_AD + 6) * LANES + l] = d31
+    W[(KIN_AD + 7) * LANES + l] = d32
+    W[(KIN_AD + 8) * LANES + l] = d33
+    W[KIN_SIN_YAW * LANES + l] = spsi
+    W[KIN_COS_YAW * LANES + l] = cpsi
 
-    # Euler angle rates; singular at pitch +-90 deg, as in the listing
-    t11 = cth / cth
-    t12 = sth * sphi / cth
-    t13 = sth * cphi / cth
-    t22 = cth * cphi / cth
-    t23 = -cth * sphi / cth
-    t32 = sphi / cth
-    t33 = cphi / cth
-    roll_rate = t11 * wx + t12 * wy + t13 * wz
-    pitch_rate = t22 * wy + t23 * wz
-    yaw_rate = t32 * wy + t33 * wz
+    # Euler angle rates, T w / cos(pitch); singular at pitch +-90 deg, as in the listing
+    inv_cth = 1.0 / cth
+    t12 = sth * sphi * inv_cth
+    t13 = sth * cphi * inv_cth
+    t22 = cth * cphi * inv_cth
+    t23 = -cth * sphi * inv_cth
+    t32 = sphi * inv_cth
+    t33 = cphi * inv_cth
+    W[(KIN_EULER_RATES + 0) * LANES + l] = wx + t12 * wy + t13 * wz  # T11 = cos/cos = 1
+    W[(KIN_EULER_RATES + 1) * LANES + l] = t22 * wy + t23 * wz
+    W[(KIN_EULER_RATES + 2) * LANES + l] = t32 * wy + t33 * wz
 
-    # chassis and wheel angular velocities, global
+    # chassis angular velocity, axle directions and wheel angular velocities, global
     wgx = a11 * wx + a12 * wy + a13 * wz
     wgy = a21 * wx + a22 * wy + a23 * wz
     wgz = a31 * wx + a32 * wy + a33 * wz
@@ -127,86 +104,169 @@ def derivative_lane(W, l, t):
     urx = a11 * urx0 + a12 * ury0 + a13 * urz0
     ury = a21 * urx0 + a22 * ury0 + a23 * urz0
     urz = a31 * urx0 + a32 * ury0 + a33 * urz0
-    w_left = (wgx + thd_l * ulx, wgy + thd_l * uly, wgz + thd_l * ulz)
-    w_right = (wgx + thd_r * urx, wgy + thd_r * ury, wgz + thd_r * urz)
+    thd_l, thd_r = W[(Y + 14) * LANES + l], W[(Y + 15) * LANES + l]
+    W[(KIN_AXLE_SIDE + 0) * LANES + l] = ulx
+    W[(KIN_AXLE_SIDE + 1) * LANES + l] = uly
+    W[(KIN_AXLE_SIDE + 2) * LANES + l] = ulz
+    W[(KIN_AXLE_SIDE + 3) * LANES + l] = urx
+    W[(KIN_AXLE_SIDE + 4) * LANES + l] = ury
+    W[(KIN_AXLE_SIDE + 5) * LANES + l] = urz
+    W[(KIN_W_SIDE + 0) * LANES + l] = wgx + thd_l * ulx
+    W[(KIN_W_SIDE + 1) * LANES + l] = wgy + thd_l * uly
+    W[(KIN_W_SIDE + 2) * LANES + l] = wgz + thd_l * ulz
+    W[(KIN_W_SIDE + 3) * LANES + l] = wgx + thd_r * urx
+    W[(KIN_W_SIDE + 4) * LANES + l] = wgy + thd_r * ury
+    W[(KIN_W_SIDE + 5) * LANES + l] = wgz + thd_r * urz
 
-    # design point D (front axle midline): position and velocity
+    # design point D (front axle midline): rD = rG - A sG, rdD = rdG - Ad sG
     sgx, sgy, sgz = W[P_CG * LANES + l], W[(P_CG + 1) * LANES + l], W[(P_CG + 2) * LANES + l]
-    rD = (x - (a11 * sgx + a12 * sgy + a13 * sgz),
-          y - (a21 * sgx + a22 * sgy + a23 * sgz),
-          z - (a31 * sgx + a32 * sgy + a33 * sgz))
-    rdD = (xd - (d11 * sgx + d12 * sgy + d13 * sgz),
-           yd - (d21 * sgx + d22 * sgy + d23 * sgz),
-           zd - (d31 * sgx + d32 * sgy + d33 * sgz))
-    rG = (x, y, z)
-    axle_l = (ulx, uly)
-    axle_r = (urx, ury)
+    W[(KIN_RD + 0) * LANES + l] = W[(Y + 0) * LANES + l] - (a11 * sgx + a12 * sgy + a13 * sgz)
+    W[(KIN_RD + 1) * LANES + l] = W[(Y + 1) * LANES + l] - (a21 * sgx + a22 * sgy + a23 * sgz)
+    W[(KIN_RD + 2) * LANES + l] = W[(Y + 2) * LANES + l] - (a31 * sgx + a32 * sgy + a33 * sgz)
+    W[(KIN_RDD + 0) * LANES + l] = W[(Y + 8) * LANES + l] - (d11 * sgx + d12 * sgy + d13 * sgz)
+    W[(KIN_RDD + 1) * LANES + l] = W[(Y + 9) * LANES + l] - (d21 * sgx + d22 * sgy + d23 * sgz)
+    W[(KIN_RDD + 2) * LANES + l] = W[(Y + 10) * LANES + l] - (d31 * sgx + d32 * sgy + d33 * sgz)
 
-    f0 = _tire_on_chassis(W, l, 0, A, Ad, rD, rdD, w_left, axle_l, rG)
-    f1 = _tire_on_chassis(W, l, 1, A, Ad, rD, rdD, w_left, axle_l, rG)
-    f2 = _tire_on_chassis(W, l, 2, A, Ad, rD, rdD, w_left, axle_l, rG)
-    f3 = _tire_on_chassis(W, l, 3, A, Ad, rD, rdD, w_right, axle_r, rG)
-    f4 = _tire_on_chassis(W, l, 4, A, Ad, rD, rdD, w_right, axle_r, rG)
-    f5 = _tire_on_chassis(W, l, 5, A, Ad, rD, rdD, w_right, axle_r, rG)
 
-    fsx = f0[0] + f1[0] + f2[0] + f3[0] + f4[0] + f5[0]
-    fsy = f0[1] + f1[1] + f2[1] + f3[1] + f4[1] + f5[1]
-    fsz = f0[2] + f1[2] + f2[2] + f3[2] + f4[2] + f5[2]
-    msx = f0[3] + f1[3] + f2[3] + f3[3] + f4[3] + f5[3]
-    msy = f0[4] + f1[4] + f2[4] + f3[4] + f4[4] + f5[4]
-    msz = f0[5] + f1[5] + f2[5] + f3[5] + f4[5] + f5[5]
+@njit(inline="always", error_model="numpy")
+def _tire_on_chassis(W, l, tire):
+    """Force of one tire and its moments about G and about its hub, into the tire's rows."""
+    a11, a12, a13 = W[(KIN_A + 0) * LANES + l], W[(KIN_A + 1) * LANES + l], W[(KIN_A + 2) * LANES + l]
+    a21, a22, a23 = W[(KIN_A + 3) * LANES + l], W[(KIN_A + 4) * LANES + l], W[(KIN_A + 5) * LANES + l]
+    a31, a32, a33 = W[(KIN_A + 6) * LANES + l], W[(KIN_A + 7) * LANES + l], W[(KIN_A + 8) * LANES + l]
+    d11, d12, d13 = W[(KIN_AD + 0) * LANES + l], W[(KIN_AD + 1) * LANES + l], W[(KIN_AD + 2) * LANES + l]
+    d21, d22, d23 = W[(KIN_AD + 3) * LANES + l], W[(KIN_AD + 4) * LANES + l], W[(KIN_AD + 5) * LANES + l]
+    d31, d32, d33 = W[(KIN_AD + 6) * LANES + l], W[(KIN_AD + 7) * LANES + l], W[(KIN_AD + 8) * LANES + l]
+    hub = P_HUB + 3 * tire
+    sx, sy, sz = W[hub * LANES + l], W[(hub + 1) * LANES + l], W[(hub + 2) * LANES + l]
+    # rH = rD + A sH, rdH = rdD + Ad sH
+    hx = W[(KIN_RD + 0) * LANES + l] + (a11 * sx + a12 * sy + a13 * sz)
+    hy = W[(KIN_RD + 1) * LANES + l] + (a21 * sx + a22 * sy + a23 * sz)
+    hz = W[(KIN_RD + 2) * LANES + l] + (a31 * sx + a32 * sy + a33 * sz)
+    vx = W[(KIN_RDD + 0) * LANES + l] + (d11 * sx + d12 * sy + d13 * sz)
+    vy = W[(KIN_RDD + 1) * LANES + l] + (d21 * sx + d22 * sy + d23 * sz)
+    vz = W[(KIN_RDD + 2) * LANES + l] + (d31 * sx + d32 * sy + d33 * sz)
+    side = 3 * (tire // 3)
+    cz, fx, fy, fz, in_contact = tire_contact(
+        hx, hy, hz, vx, vy, vz,
+        W[(KIN_W_SIDE + side) * LANES + l], W[(KIN_W_SIDE + side + 1) * LANES + l],
+        W[(KIN_W_SIDE + side + 2) * LANES + l],
+        W[(KIN_AXLE_SIDE + side) * LANES + l], W[(KIN_AXLE_SIDE + side + 1) * LANES + l],
+        W[P_RADIUS * LANES + l], W[P_STIFF * LANES + l], W[P_DAMP * LANES + l],
+        W[P_MU * LANES + l], W[P_MU_RR * LANES + l], W[D_INV_VSAT_TRAC * LANES + l],
+        W[D_INV_VSAT_LAT * LANES + l], W[D_INV_VSAT_RR * LANES + l], W[D_TAN_SLOPE * LANES + l])
+    # moment about G of the force at the contact point C = (hx, hy, cz)
+    dx = hx - W[(Y + 0) * LANES + l]
+    dy = hy - W[(Y + 1) * LANES + l]
+    dz = cz - W[(Y + 2) * LANES + l]
+    # moment about the hub: C - H = (0, 0, cz - hz)
+    rho_z = cz - hz
+    out = TIRE_OUT + TIRE_OUT_STRIDE * tire
+    W[(out + 0) * LANES + l] = fx
+    W[(out + 1) * LANES + l] = fy
+    W[(out + 2) * LANES + l] = fz
+    W[(out + 3) * LANES + l] = dy * fz - dz * fy
+    W[(out + 4) * LANES + l] = dz * fx - dx * fz
+    W[(out + 5) * LANES + l] = dx * fy - dy * fx
+    W[(out + 6) * LANES + l] = -(rho_z * fy)
+    W[(out + 7) * LANES + l] = rho_z * fx
+    W[(K_LOAD + tire) * LANES + l] = -fz if in_contact else 0.0
+    W[(K_CONTACT + tire) * LANES + l] = 1.0 if in_contact else 0.0
+
+
+@njit(inline="always", error_model="numpy")
+def _tire_sum(W, l, k, first, last):
+    """Sum of component k of the tire rows over tires first..last, in the listing's order."""
+    total = W[(TIRE_OUT + TIRE_OUT_STRIDE * first + k) * LANES + l]
+    for tire in range(first + 1, last + 1):
+        total += W[(TIRE_OUT + TIRE_OUT_STRIDE * tire + k) * LANES + l]
+    return total
+
+
+@njit(inline="always", error_model="numpy")
+def _assemble(W, l, t):
+    """Sums of tire forces and moments, motors, accelerations: rows YD and K_*."""
+    fsx = _tire_sum(W, l, 0, 0, 5)
+    fsy = _tire_sum(W, l, 1, 0, 5)
+    fsz = _tire_sum(W, l, 2, 0, 5)
+    msx = _tire_sum(W, l, 3, 0, 5)
+    msy = _tire_sum(W, l, 4, 0, 5)
+    msz = _tire_sum(W, l, 5, 0, 5)
     # the triplets' moments about their axles have no z part: C - H is vertical
-    mlx = f0[6] + f1[6] + f2[6]
-    mly = f0[7] + f1[7] + f2[7]
-    mrx = f3[6] + f4[6] + f5[6]
-    mry = f3[7] + f4[7] + f5[7]
+    mlx = _tire_sum(W, l, 6, 0, 2)
+    mly = _tire_sum(W, l, 7, 0, 2)
+    mrx = _tire_sum(W, l, 6, 3, 5)
+    mry = _tire_sum(W, l, 7, 3, 5)
 
+    thd_l, thd_r = W[(Y + 14) * LANES + l], W[(Y + 15) * LANES + l]
     tc_l, tc_r = throttle_at(W, l, t)
-    w_max = W[D_WMAX * LANES + l]
+    inv_w_max = W[D_INV_WMAX * LANES + l]
     t_max = W[P_TMAX * LANES + l]
-    torque_l = motor_torque(t_max, tc_l, thd_l, w_max)
-    torque_r = motor_torque(t_max, tc_r, thd_r, w_max)
+    torque_l = motor_torque(t_max, tc_l, thd_l, inv_w_max)
+    torque_r = motor_torque(t_max, tc_r, thd_r, inv_w_max)
 
-    gc = GC_LBM_IN_PER_LBF_S2
+    ulx, uly, ulz = W[(KIN_AXLE_SIDE + 0) * LANES + l], W[(KIN_AXLE_SIDE + 1) * LANES + l], W[(KIN_AXLE_SIDE + 2) * LANES + l]
+    urx, ury, urz = W[(KIN_AXLE_SIDE + 3) * LANES + l], W[(KIN_AXLE_SIDE + 4) * LANES + l], W[(KIN_AXLE_SIDE + 5) * LANES + l]
     net_l = (ulx * mlx + uly * mly + ulz * 0.0) + torque_l
     net_r = (urx * mrx + ury * mry + urz * 0.0) + torque_r
-    thdd_l = gc * net_l / W[P_JL * LANES + l]
-    thdd_r = gc * net_r / W[P_JR * LANES + l]
 
+    # chassis moment: tires minus the motors' reaction, to body-fixed axes by A'
     nmx = msx - net_l * ulx - net_r * urx
     nmy = msy - net_l * uly - net_r * ury
     nmz = msz - net_l * ulz - net_r * urz
+    a11, a12, a13 = W[(KIN_A + 0) * LANES + l], W[(KIN_A + 1) * LANES + l], W[(KIN_A + 2) * LANES + l]
+    a21, a22, a23 = W[(KIN_A + 3) * LANES + l], W[(KIN_A + 4) * LANES + l], W[(KIN_A + 5) * LANES + l]
+    a31, a32, a33 = W[(KIN_A + 6) * LANES + l], W[(KIN_A + 7) * LANES + l], W[(KIN_A + 8) * LANES + l]
     nbx = a11 * nmx + a21 * nmy + a31 * nmz
     nby = a12 * nmx + a22 * nmy + a32 * nmz
     nbz = a13 * nmx + a23 * nmy + a33 * nmz
 
     mass = W[P_MASS * LANES + l]
+    inv_mass = W[D_INV_MASS * LANES + l]
     # the listing writes sumF2*32.174*12, evaluated left to right
-    xdd = (fsx * 32.174 * 12.0) / mass
-    ydd = (fsy * 32.174 * 12.0) / mass
-    zdd = (fsz * 32.174 * 12.0 + mass * W[P_GRAVITY * LANES + l]) / mass
+    xdd = (fsx * 32.174 * 12.0) * inv_mass
+    ydd = (fsy * 32.174 * 12.0) * inv_mass
+    zdd = (fsz * 32.174 * 12.0 + mass * W[P_GRAVITY * LANES + l]) * inv_mass
 
-    out = (xd, yd, zd, roll_rate, pitch_rate, yaw_rate, thd_l, thd_r, xdd, ydd, zdd,
-           W[D_GC_OVER_JXX * LANES + l] * nbx, W[D_GC_OVER_JYY * LANES + l] * nby,
-           W[D_GC_OVER_JZZ * LANES + l] * nbz, thdd_l, thdd_r)
-    for i in range(16):
-        W[(YD + i) * LANES + l] = out[i]
+    xd, yd = W[(Y + 8) * LANES + l], W[(Y + 9) * LANES + l]
+    W[(YD + 0) * LANES + l] = xd
+    W[(YD + 1) * LANES + l] = yd
+    W[(YD + 2) * LANES + l] = W[(Y + 10) * LANES + l]
+    W[(YD + 3) * LANES + l] = W[(KIN_EULER_RATES + 0) * LANES + l]
+    W[(YD + 4) * LANES + l] = W[(KIN_EULER_RATES + 1) * LANES + l]
+    W[(YD + 5) * LANES + l] = W[(KIN_EULER_RATES + 2) * LANES + l]
+    W[(YD + 6) * LANES + l] = thd_l
+    W[(YD + 7) * LANES + l] = thd_r
+    W[(YD + 8) * LANES + l] = xdd
+    W[(YD + 9) * LANES + l] = ydd
+    W[(YD + 10) * LANES + l] = zdd
+    W[(YD + 11) * LANES + l] = W[D_GC_OVER_JXX * LANES + l] * nbx
+    W[(YD + 12) * LANES + l] = W[D_GC_OVER_JYY * LANES + l] * nby
+    W[(YD + 13) * LANES + l] = W[D_GC_OVER_JZZ * LANES + l] * nbz
+    W[(YD + 14) * LANES + l] = W[D_GC_OVER_JL * LANES + l] * net_l
+    W[(YD + 15) * LANES + l] = W[D_GC_OVER_JR * LANES + l] * net_r
 
     W[K_TC_L * LANES + l] = tc_l
     W[K_TC_R * LANES + l] = tc_r
     W[K_TM_L * LANES + l] = torque_l
     W[K_TM_R * LANES + l] = torque_r
-    W[(K_LOAD + 0) * LANES + l] = f0[8]
-    W[(K_LOAD + 1) * LANES + l] = f1[8]
-    W[(K_LOAD + 2) * LANES + l] = f2[8]
-    W[(K_LOAD + 3) * LANES + l] = f3[8]
-    W[(K_LOAD + 4) * LANES + l] = f4[8]
-    W[(K_LOAD + 5) * LANES + l] = f5[8]
-    W[(K_CONTACT + 0) * LANES + l] = 1.0 if f0[9] else 0.0
-    W[(K_CONTACT + 1) * LANES + l] = 1.0 if f1[9] else 0.0
-    W[(K_CONTACT + 2) * LANES + l] = 1.0 if f2[9] else 0.0
-    W[(K_CONTACT + 3) * LANES + l] = 1.0 if f3[9] else 0.0
-    W[(K_CONTACT + 4) * LANES + l] = 1.0 if f4[9] else 0.0
-    W[(K_CONTACT + 5) * LANES + l] = 1.0 if f5[9] else 0.0
+    spsi, cpsi = W[KIN_SIN_YAW * LANES + l], W[KIN_COS_YAW * LANES + l]
     W[K_LAT_ACC * LANES + l] = -spsi * xdd + cpsi * ydd
     W[K_FWD_SPEED * LANES + l] = cpsi * xd + spsi * yd
+
+
+@njit(error_model="numpy")
+def derivative_block(W, t):
+    """State derivative of every lane of a block at time t (s), into rows YD.
+
+    Also writes the throttles, motor torques (in*lbf), tire normal forces (lbf, positive
+    pushing the vehicle up), contact flags, forward speed (in/s) and lateral
+    acceleration (in/s^2) into the K_* rows.
+    """
+    for l in range(LANES):
+        _kinematics(W, l)
+    for tire in range(6):
+        for l in range(LANES):
+            _tire_on_chassis(W, l, tire)
+    for l in range(LANES):
+        _assemble(W, l, t)

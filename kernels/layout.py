@@ -86,12 +86,20 @@ def _rows(count):
     return first
 
 
-# Quantities derived once per lane from the parameters.
+# Quantities derived once per lane from the parameters. Divisions by a per-vehicle
+# constant become multiplications by its reciprocal: a vector divide costs ~16 times a
+# multiply, and the rounding difference (<= 1 ulp) is far inside the golden tolerance.
 D_GC_OVER_JXX = _rows(1)  # g_c / J, 1/(lbf*s^2*in) scaled as the listing's gc*inv(J)
 D_GC_OVER_JYY = _rows(1)
 D_GC_OVER_JZZ = _rows(1)
-D_WMAX = _rows(1)  # motor no-load speed, rad/s
+D_INV_WMAX = _rows(1)  # 1 / motor no-load speed, s/rad
 D_TAN_SLOPE = _rows(1)  # tan(ground slope)
+D_GC_OVER_JL = _rows(1)  # g_c / left triplet inertia
+D_GC_OVER_JR = _rows(1)
+D_INV_MASS = _rows(1)  # 1 / chassis mass, 1/lbm
+D_INV_VSAT_TRAC = _rows(1)  # 1 / saturation speeds, s/in
+D_INV_VSAT_LAT = _rows(1)
+D_INV_VSAT_RR = _rows(1)
 
 # Throttle segment in force for each lane (advanced by a scalar pass each step).
 S_T1 = _rows(1)  # end time of the current segment, s
@@ -100,6 +108,22 @@ S_SLOPE_L = _rows(1)  # 1/s
 S_Y0_L = _rows(1)
 S_SLOPE_R = _rows(1)
 S_Y0_R = _rows(1)
+
+# Kinematics of the current step, shared by the six tires.
+KIN_A = _rows(9)  # attitude matrix, row-major
+KIN_AD = _rows(9)  # its time derivative, 1/s
+KIN_RD = _rows(3)  # design point D, in
+KIN_RDD = _rows(3)  # velocity of D, in/s
+KIN_W_SIDE = _rows(6)  # wheel angular velocity, rad/s, global: left xyz then right xyz
+KIN_AXLE_SIDE = _rows(6)  # axle unit direction, global: left xyz then right xyz
+KIN_EULER_RATES = _rows(3)  # roll, pitch, yaw rates, rad/s
+KIN_SIN_YAW = _rows(1)
+KIN_COS_YAW = _rows(1)
+
+# Per tire t, row TIRE_OUT + TIRE_OUT_STRIDE * t + k: force on the tire (k = 0..2, lbf,
+# global), its moment about G (3..5, in*lbf) and about its hub (6, 7; the z part is 0).
+TIRE_OUT_STRIDE = 8
+TIRE_OUT = _rows(6 * TIRE_OUT_STRIDE)
 
 # The 16 states in the listing's order.
 Y = _rows(16)

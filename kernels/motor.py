@@ -4,6 +4,9 @@ from numba import njit
 
 
 @njit(inline="always", error_model="numpy")
-def motor_torque(stall_torque_in_lbf, throttle, wheel_speed_rps, no_load_speed_rps):
-    """Motor torque on a wheel triplet, in*lbf: T_max (throttle - omega / omega_max)."""
-    return stall_torque_in_lbf * (throttle - wheel_speed_rps / no_load_speed_rps)
+def motor_torque(stall_torque_in_lbf, throttle, wheel_speed_rps, inv_no_load_speed_s):
+    """Motor torque on a wheel triplet, in*lbf: T_max (throttle - omega / omega_max).
+
+    ``inv_no_load_speed_s`` is 1 / omega_max, s/rad.
+    """
+    return stall_torque_in_lbf * (throttle - wheel_speed_rps * inv_no_load_speed_s)

@@ -12,10 +12,12 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .body import derivative_lane
+from .body import derivative_block
 from .layout import (
     BLOCK_SIZE, C_ACTIVE, C_EXIT_MODE, C_N_STEPS, C_OVERTURN_RAD, D_GC_OVER_JXX,
-    D_GC_OVER_JYY, D_GC_OVER_JZZ, D_TAN_SLOPE, D_WMAX, EXIT_AT_LIFTOFF, EXIT_AT_OVERTURN,
+    D_GC_OVER_JYY, D_GC_OVER_JZZ, D_TAN_SLOPE, D_INV_WMAX, D_GC_OVER_JL, D_GC_OVER_JR,
+    D_INV_MASS, D_INV_VSAT_TRAC, D_INV_VSAT_LAT, D_INV_VSAT_RR, P_JL, P_JR, P_VSAT_TRAC,
+    P_VSAT_LAT, P_VSAT_RR, EXIT_AT_LIFTOFF, EXIT_AT_OVERTURN,
     GC_LBM_IN_PER_LBF_S2, K_CONTACT, K_FWD_SPEED, K_LAT_ACC, K_LOAD, K_TC_L, K_TC_R, K_TM_L, K_TM_R, LANES,
     N_PARAMS, N_RESULTS, N_STATES, N_TRAJ, P_CG, P_GRAVITY, P_JXX, P_JYY, P_JZZ, P_MASS, P_NMAX,
     P_RADIUS, P_SLOPE, P_STIFF, R_DISTANCE, R_FINAL, R_FIRST, R_LIFT_ALAT, R_LIFT_NL, R_LIFT_NR,
@@ -47,7 +49,13 @@ def _init_block(W, segment, vehicles, n_real, params, plan_times_s, plan_left, p
         W[D_GC_OVER_JXX * LANES + l] = GC_LBM_IN_PER_LBF_S2 * (1.0 / params[v, P_JXX])
         W[D_GC_OVER_JYY * LANES + l] = GC_LBM_IN_PER_LBF_S2 * (1.0 / params[v, P_JYY])
         W[D_GC_OVER_JZZ * LANES + l] = GC_LBM_IN_PER_LBF_S2 * (1.0 / params[v, P_JZZ])
-        W[D_WMAX * LANES + l] = params[v, P_NMAX] * 2.0 * math.pi / 60.0
+        W[D_INV_WMAX * LANES + l] = 1.0 / (params[v, P_NMAX] * 2.0 * math.pi / 60.0)
+        W[D_GC_OVER_JL * LANES + l] = GC_LBM_IN_PER_LBF_S2 / params[v, P_JL]
+        W[D_GC_OVER_JR * LANES + l] = GC_LBM_IN_PER_LBF_S2 / params[v, P_JR]
+        W[D_INV_MASS * LANES + l] = 1.0 / params[v, P_MASS]
+        W[D_INV_VSAT_TRAC * LANES + l] = 1.0 / params[v, P_VSAT_TRAC]
+        W[D_INV_VSAT_LAT * LANES + l] = 1.0 / params[v, P_VSAT_LAT]
+        W[D_INV_VSAT_RR * LANES + l] = 1.0 / params[v, P_VSAT_RR]
         # Octave's tand(x) is tan(x/180 * pi)
         W[D_TAN_SLOPE * LANES + l] = math.tan(params[v, P_SLOPE] / 180.0 * math.pi)
         segment[l] = 0
@@ -74,41 +82,66 @@ def _init_block(W, segment, vehicles, n_real, params, plan_times_s, plan_left, p
             W[(R_TIRE_MIN_LOAD + j) * LANES + l] = np.inf
 
 
+# In the lane loops below every load is unconditional and conditions combine with & and |
+# (no short-circuit): a load under a branch stops LLVM from vectorizing the loop. Helpers
+# are few and inlined by Numba; the per-tire and per-state code is written out by hand
+# because an inner loop would keep LLVM from vectorizing the lane loop.
+
+
+@njit(inline="always", error_model="numpy")
+def _tire_events(W, l, j, t, active):
+    """Lift-off time and minimum normal force of tire j; True if it is off the ground."""
+    off_ground = W[(K_CONTACT + j) * LANES + l] == 0.0
+    lift_t = W[(R_TIRE_LIFT_T + j) * LANES + l]
+    W[(R_TIRE_LIFT_T + j) * LANES + l] = t if active & off_ground & (lift_t != lift_t) else lift_t
+    load = W[(K_LOAD + j) * LANES + l]
+    min_load = W[(R_TIRE_MIN_LOAD + j) * LANES + l]
+    W[(R_TIRE_MIN_LOAD + j) * LANES + l] = load if active & (load < min_load) else min_load
+    return off_ground
+
+
 @njit(inline="always", error_model="numpy")
 def _record_events(W, l, t, active):
     """Update lane l's event summaries from the state at t (s) and its derivative."""
-    first_lifting = -1.0
-    for j in range(5, -1, -1):
-        off_ground = W[(K_CONTACT + j) * LANES + l] == 0.0
-        row = (R_TIRE_LIFT_T + j) * LANES + l
-        lift_t = W[row]
-        W[row] = t if (active and off_ground and lift_t != lift_t) else lift_t
-        first_lifting = float(j) if off_ground else first_lifting
-        row = (R_TIRE_MIN_LOAD + j) * LANES + l
-        load = W[(K_LOAD + j) * LANES + l]
-        W[row] = load if (active and load < W[row]) else W[row]
+    off0 = _tire_events(W, l, 0, t, active)
+    off1 = _tire_events(W, l, 1, t, active)
+    off2 = _tire_events(W, l, 2, t, active)
+    off3 = _tire_events(W, l, 3, t, active)
+    off4 = _tire_events(W, l, 4, t, active)
+    off5 = _tire_events(W, l, 5, t, active)
+    first_lifting = (0.0 if off0 else 1.0 if off1 else 2.0 if off2 else 3.0 if off3
+                     else 4.0 if off4 else 5.0 if off5 else -1.0)
 
     roll = W[(Y + 3) * LANES + l]
-    pitch = W[(Y + 4) * LANES + l]
-    row = R_MAX_ROLL * LANES + l
-    W[row] = abs(roll) * _RAD_TO_DEG if (active and abs(roll) * _RAD_TO_DEG > W[row]) else W[row]
-    row = R_MAX_PITCH * LANES + l
-    W[row] = abs(pitch) * _RAD_TO_DEG if (active and abs(pitch) * _RAD_TO_DEG > W[row]) else W[row]
+    roll_deg = roll * _RAD_TO_DEG
+    pitch_deg = W[(Y + 4) * LANES + l] * _RAD_TO_DEG
+    max_roll = W[R_MAX_ROLL * LANES + l]
+    max_pitch = W[R_MAX_PITCH * LANES + l]
+    W[R_MAX_ROLL * LANES + l] = abs(roll_deg) if active & (abs(roll_deg) > max_roll) else max_roll
+    W[R_MAX_PITCH * LANES + l] = (abs(pitch_deg) if active & (abs(pitch_deg) > max_pitch)
+                                  else max_pitch)
 
-    lifted_before = W[R_LIFT_T * LANES + l] == W[R_LIFT_T * LANES + l]
-    first_lift = active and first_lifting >= 0.0 and not lifted_before
-    g = W[P_GRAVITY * LANES + l]
-    values = (t, first_lifting, W[K_FWD_SPEED * LANES + l], W[(Y + 14) * LANES + l] * _RAD_S_TO_RPM,
-              W[(Y + 15) * LANES + l] * _RAD_S_TO_RPM, W[K_LAT_ACC * LANES + l] / g,
-              roll * _RAD_TO_DEG)
-    rows = (R_LIFT_T, R_LIFT_TIRE, R_LIFT_VFWD, R_LIFT_NL, R_LIFT_NR, R_LIFT_ALAT, R_LIFT_ROLL)
-    for i in range(7):
-        row = rows[i] * LANES + l
-        W[row] = values[i] if first_lift else W[row]
+    lift_t = W[R_LIFT_T * LANES + l]
+    first = active & (first_lifting >= 0.0) & (lift_t != lift_t)
+    tire = W[R_LIFT_TIRE * LANES + l]
+    v_fwd = W[R_LIFT_VFWD * LANES + l]
+    n_left = W[R_LIFT_NL * LANES + l]
+    n_right = W[R_LIFT_NR * LANES + l]
+    a_lat = W[R_LIFT_ALAT * LANES + l]
+    roll_at = W[R_LIFT_ROLL * LANES + l]
+    W[R_LIFT_T * LANES + l] = t if first else lift_t
+    W[R_LIFT_TIRE * LANES + l] = first_lifting if first else tire
+    W[R_LIFT_VFWD * LANES + l] = W[K_FWD_SPEED * LANES + l] if first else v_fwd
+    W[R_LIFT_NL * LANES + l] = W[(Y + 14) * LANES + l] * _RAD_S_TO_RPM if first else n_left
+    W[R_LIFT_NR * LANES + l] = W[(Y + 15) * LANES + l] * _RAD_S_TO_RPM if first else n_right
+    W[R_LIFT_ALAT * LANES + l] = (W[K_LAT_ACC * LANES + l] / W[P_GRAVITY * LANES + l] if first
+                                  else a_lat)
+    W[R_LIFT_ROLL * LANES + l] = roll_deg if first else roll_at
 
-    row = R_OVERTURN_T * LANES + l
-    over = active and abs(roll) > W[C_OVERTURN_RAD * LANES + l] and W[row] != W[row]
-    W[row] = t if over else W[row]
+    overturn_t = W[R_OVERTURN_T * LANES + l]
+    threshold_rad = W[C_OVERTURN_RAD * LANES + l]
+    W[R_OVERTURN_T * LANES + l] = (t if active & (abs(roll) > threshold_rad) & (overturn_t != overturn_t)
+                                   else overturn_t)
 
 
 @njit(inline="always", error_model="numpy")
@@ -117,32 +150,88 @@ def _update_lane(W, l, t, dt_s):
     active = W[C_ACTIVE * LANES + l] != 0.0
     _record_events(W, l, t, active)
 
-    speed = math.sqrt(W[(Y + 8) * LANES + l] ** 2 + W[(Y + 9) * LANES + l] ** 2)
-    finite_check = 0.0
-    for i in range(N_STATES):
-        y_new = W[(Y + i) * LANES + l] + W[(YD + i) * LANES + l] * dt_s
-        finite_check += y_new - y_new
-        W[(YD + i) * LANES + l] = y_new  # YD now holds the candidate state
+    xd = W[(Y + 8) * LANES + l]
+    yd = W[(Y + 9) * LANES + l]
+    speed = math.sqrt(xd * xd + yd * yd)
+    old0 = W[(Y + 0) * LANES + l]
+    y0 = old0 + W[(YD + 0) * LANES + l] * dt_s
+    old1 = W[(Y + 1) * LANES + l]
+    y1 = old1 + W[(YD + 1) * LANES + l] * dt_s
+    old2 = W[(Y + 2) * LANES + l]
+    y2 = old2 + W[(YD + 2) * LANES + l] * dt_s
+    old3 = W[(Y + 3) * LANES + l]
+    y3 = old3 + W[(YD + 3) * LANES + l] * dt_s
+    old4 = W[(Y + 4) * LANES + l]
+    y4 = old4 + W[(YD + 4) * LANES + l] * dt_s
+    old5 = W[(Y + 5) * LANES + l]
+    y5 = old5 + W[(YD + 5) * LANES + l] * dt_s
+    old6 = W[(Y + 6) * LANES + l]
+    y6 = old6 + W[(YD + 6) * LANES + l] * dt_s
+    old7 = W[(Y + 7) * LANES + l]
+    y7 = old7 + W[(YD + 7) * LANES + l] * dt_s
+    old8 = W[(Y + 8) * LANES + l]
+    y8 = old8 + W[(YD + 8) * LANES + l] * dt_s
+    old9 = W[(Y + 9) * LANES + l]
+    y9 = old9 + W[(YD + 9) * LANES + l] * dt_s
+    old10 = W[(Y + 10) * LANES + l]
+    y10 = old10 + W[(YD + 10) * LANES + l] * dt_s
+    old11 = W[(Y + 11) * LANES + l]
+    y11 = old11 + W[(YD + 11) * LANES + l] * dt_s
+    old12 = W[(Y + 12) * LANES + l]
+    y12 = old12 + W[(YD + 12) * LANES + l] * dt_s
+    old13 = W[(Y + 13) * LANES + l]
+    y13 = old13 + W[(YD + 13) * LANES + l] * dt_s
+    old14 = W[(Y + 14) * LANES + l]
+    y14 = old14 + W[(YD + 14) * LANES + l] * dt_s
+    old15 = W[(Y + 15) * LANES + l]
+    y15 = old15 + W[(YD + 15) * LANES + l] * dt_s
+    finite_check = (
+        (y0 - y0) + (y1 - y1) + (y2 - y2) + (y3 - y3) +
+        (y4 - y4) + (y5 - y5) + (y6 - y6) + (y7 - y7) +
+        (y8 - y8) + (y9 - y9) + (y10 - y10) + (y11 - y11) +
+        (y12 - y12) + (y13 - y13) + (y14 - y14) + (y15 - y15))
     finite = finite_check == 0.0
-    commit = active and finite
-    for i in range(N_STATES):
-        row = (Y + i) * LANES + l
-        W[row] = W[(YD + i) * LANES + l] if commit else W[row]
+    commit = active & finite
+    W[(Y + 0) * LANES + l] = y0 if commit else old0
+    W[(Y + 1) * LANES + l] = y1 if commit else old1
+    W[(Y + 2) * LANES + l] = y2 if commit else old2
+    W[(Y + 3) * LANES + l] = y3 if commit else old3
+    W[(Y + 4) * LANES + l] = y4 if commit else old4
+    W[(Y + 5) * LANES + l] = y5 if commit else old5
+    W[(Y + 6) * LANES + l] = y6 if commit else old6
+    W[(Y + 7) * LANES + l] = y7 if commit else old7
+    W[(Y + 8) * LANES + l] = y8 if commit else old8
+    W[(Y + 9) * LANES + l] = y9 if commit else old9
+    W[(Y + 10) * LANES + l] = y10 if commit else old10
+    W[(Y + 11) * LANES + l] = y11 if commit else old11
+    W[(Y + 12) * LANES + l] = y12 if commit else old12
+    W[(Y + 13) * LANES + l] = y13 if commit else old13
+    W[(Y + 14) * LANES + l] = y14 if commit else old14
+    W[(Y + 15) * LANES + l] = y15 if commit else old15
 
-    row = R_DISTANCE * LANES + l
-    W[row] = W[row] + speed * dt_s if commit else W[row]
+    distance = W[R_DISTANCE * LANES + l]
+    W[R_DISTANCE * LANES + l] = distance + speed * dt_s if commit else distance
     steps = W[R_STEPS * LANES + l] + (1.0 if commit else 0.0)
     W[R_STEPS * LANES + l] = steps
 
-    row = R_STATUS * LANES + l
-    diverged = active and not finite
-    W[row] = STATUS_DIVERGED if diverged else W[row]
+    diverged = active & (not finite)
+    status = W[R_STATUS * LANES + l]
+    W[R_STATUS * LANES + l] = float(STATUS_DIVERGED) if diverged else status
     mode = W[C_EXIT_MODE * LANES + l]
-    lifted = W[R_LIFT_T * LANES + l] == W[R_LIFT_T * LANES + l]
-    overturned = W[R_OVERTURN_T * LANES + l] == W[R_OVERTURN_T * LANES + l]
-    stop = (diverged or steps >= W[C_N_STEPS * LANES + l]
-            or (mode == EXIT_AT_LIFTOFF and lifted) or (mode == EXIT_AT_OVERTURN and overturned))
-    W[C_ACTIVE * LANES + l] = 0.0 if stop else W[C_ACTIVE * LANES + l]
+    n_steps = W[C_N_STEPS * LANES + l]
+    lift_t = W[R_LIFT_T * LANES + l]
+    overturn_t = W[R_OVERTURN_T * LANES + l]
+    stop = (diverged | (steps >= n_steps) | ((mode == EXIT_AT_LIFTOFF) & (lift_t == lift_t))
+            | ((mode == EXIT_AT_OVERTURN) & (overturn_t == overturn_t)))
+    was_active = W[C_ACTIVE * LANES + l]
+    W[C_ACTIVE * LANES + l] = 0.0 if stop else was_active
+
+
+@njit(error_model="numpy")
+def update_block(W, t, dt_s):
+    """Events at t (s) and the Euler step dt_s (s) of every lane of a block."""
+    for l in range(LANES):
+        _update_lane(W, l, t, dt_s)
 
 
 @njit(error_model="numpy")
@@ -205,9 +294,8 @@ def _run_block(block, params, plan_times_s, plan_left, plan_right, plan_rows, pe
         t = i * dt_s
         advance_segments(W, segment, t, vehicles, plan_times_s, plan_left, plan_right,
                          plan_rows, peak)
-        for l in range(LANES):
-            derivative_lane(W, l, t)
-            _update_lane(W, l, t, dt_s)
+        derivative_block(W, t)
+        update_block(W, t, dt_s)
         if i % 64 == 63 and not _any_active(W):
             break
     _finish_block(W, out, vehicles, n_real)
@@ -267,8 +355,7 @@ def run_trajectories(params, plan_times_s, plan_left, plan_right, plan_rows, pea
             t = i * dt_s
             advance_segments(W, segment, t, vehicles, plan_times_s, plan_left, plan_right,
                              plan_rows, peak)
-            for l in range(LANES):
-                derivative_lane(W, l, t)
+            derivative_block(W, t)
             for l in range(n_real):
                 if W[C_ACTIVE * LANES + l] == 0.0:
                     continue
@@ -279,8 +366,7 @@ def run_trajectories(params, plan_times_s, plan_left, plan_right, plan_rows, pea
                     if r < traj.shape[1]:
                         _record_row(W, l, t, traj[v, r])
                         traj_rows[v] = r + 1
-            for l in range(LANES):
-                _update_lane(W, l, t, dt_s)
+            update_block(W, t, dt_s)
             if not _any_active(W):
                 break
         _finish_block(W, out, vehicles, n_real)

@@ -9,20 +9,9 @@ W_SPIN_MIN_RPS = 0.0001
 
 
 @njit(inline="always", error_model="numpy")
-def sign(x):
-    """MATLAB's sign for finite x: -1, 0 or 1."""
-    return 1.0 if x > 0.0 else (-1.0 if x < 0.0 else 0.0)
-
-
-@njit(inline="always", error_model="numpy")
-def saturate(x):
-    """min([x 1]) as Octave computes it (a NaN x gives 1)."""
-    return x if x < 1.0 else 1.0
-
-
-@njit(inline="always", error_model="numpy")
 def tire_contact(hub_x, hub_y, hub_z, hub_vx, hub_vy, hub_vz, wx, wy, wz, axle_x, axle_y,
-                 radius, stiffness, damping, mu, mu_rr, vsat_trac, vsat_lat, vsat_rr, tan_slope):
+                 radius, stiffness, damping, mu, mu_rr, inv_vsat_trac, inv_vsat_lat, inv_vsat_rr,
+                 tan_slope):
     """Contact point height and contact force of one tire, global frame (z down).
 
     Parameters
@@ -39,8 +28,9 @@ def tire_contact(hub_x, hub_y, hub_z, hub_vx, hub_vy, hub_vz, wx, wy, wz, axle_x
         Tire radius (in), radial stiffness (lbf/in), radial damping (lbf*s/in).
     mu, mu_rr : float
         Adhesion and rolling-resistance coefficients.
-    vsat_trac, vsat_lat, vsat_rr : float
-        Slip speeds (in/s) at which traction, lateral force and rolling resistance saturate.
+    inv_vsat_trac, inv_vsat_lat, inv_vsat_rr : float
+        Reciprocals (s/in) of the slip speeds at which traction, lateral force and rolling
+        resistance saturate.
     tan_slope : float
         Tangent of the ground slope; the ground under x is at z = -tan_slope * x.
 
@@ -65,17 +55,18 @@ def tire_contact(hub_x, hub_y, hub_z, hub_vx, hub_vy, hub_vz, wx, wy, wz, axle_x
     rolling_radius = abs(rho_z)
     in_contact = rolling_radius < radius
 
-    w_norm = math.sqrt(wx * wx + wy * wy + wz * wz)
-    spinning = w_norm > W_SPIN_MIN_RPS
+    spinning = wx * wx + wy * wy + wz * wz > W_SPIN_MIN_RPS * W_SPIN_MIN_RPS
     # velocity of the contact point relative to the hub: w x rho (axle x rho if still)
     vc_x = (wy if spinning else axle_y) * rho_z
     vc_y = -((wx if spinning else axle_x) * rho_z)
     vc_norm = math.sqrt(vc_x * vc_x + vc_y * vc_y)
     v_roll = vc_norm if spinning else 0.0
 
-    n_z = -(rho_z / rolling_radius)  # normal, ground to hub
-    r_x = -(vc_x / vc_norm)  # rolling direction
-    r_y = -(vc_y / vc_norm)
+    # normal, ground to hub: -rho_z / |rho_z|, exactly
+    n_z = -1.0 if rho_z > 0.0 else 1.0
+    inv_vc_norm = 1.0 / vc_norm
+    r_x = -(vc_x * inv_vc_norm)  # rolling direction
+    r_y = -(vc_y * inv_vc_norm)
     l_x = -(n_z * r_y)  # lateral = normal x rolling
     l_y = n_z * r_x
 
@@ -84,13 +75,19 @@ def tire_contact(hub_x, hub_y, hub_z, hub_vx, hub_vy, hub_vz, wx, wy, wz, axle_x
     v_lat = l_x * hub_vx + l_y * hub_vy
 
     slip = v_roll - v_rol
-    mu_trac = mu * saturate(abs(slip) / vsat_trac)
-    mu_lat = mu * saturate(abs(v_lat) / vsat_lat)
-    mu_roll = mu_rr * saturate(v_roll / vsat_rr)
+    # min([x 1]) as Octave computes it (a NaN x gives 1); sign(x) as MATLAB's
+    mu_trac = abs(slip) * inv_vsat_trac
+    mu_trac = mu * (mu_trac if mu_trac < 1.0 else 1.0)
+    mu_lat = abs(v_lat) * inv_vsat_lat
+    mu_lat = mu * (mu_lat if mu_lat < 1.0 else 1.0)
+    mu_roll = v_roll * inv_vsat_rr
+    mu_roll = mu_rr * (mu_roll if mu_roll < 1.0 else 1.0)
+    sign_slip = (1.0 if slip > 0.0 else 0.0) - (1.0 if slip < 0.0 else 0.0)
+    sign_lat = (1.0 if v_lat > 0.0 else 0.0) - (1.0 if v_lat < 0.0 else 0.0)
 
     f_nor = stiffness * (radius - rolling_radius) - damping * v_nor
-    f_rol = mu_trac * f_nor * sign(slip) + (-(mu_roll * f_nor))
-    f_lat = -mu_lat * f_nor * sign(v_lat)
+    f_rol = mu_trac * f_nor * sign_slip + (-(mu_roll * f_nor))
+    f_lat = -mu_lat * f_nor * sign_lat
 
     fx = f_rol * r_x + f_lat * l_x
     fy = f_rol * r_y + f_lat * l_y
