@@ -16,6 +16,7 @@ sums of forces and moments, the motors, and the accelerations.
 from numba import njit
 
 from .layout import (
+    C_T,
     D_GC_OVER_JL, D_GC_OVER_JR, D_GC_OVER_JXX, D_GC_OVER_JYY, D_GC_OVER_JZZ, D_INV_MASS,
     D_INV_VSAT_LAT, D_INV_VSAT_RR, D_INV_VSAT_TRAC, D_INV_WMAX, D_TAN_SLOPE, K_CONTACT,
     K_FWD_SPEED, K_LAT_ACC, K_LOAD, K_TC_L, K_TC_R, K_TM_L, K_TM_R, KIN_A, KIN_AD,
@@ -184,7 +185,7 @@ def _tire_sum(W, l, k, first, last):
 
 
 @njit(inline="always", error_model="numpy")
-def _assemble(W, l, t):
+def _assemble(W, l):
     """Sums of tire forces and moments, motors, accelerations: rows YD and K_*."""
     fsx = _tire_sum(W, l, 0, 0, 5)
     fsy = _tire_sum(W, l, 1, 0, 5)
@@ -199,7 +200,7 @@ def _assemble(W, l, t):
     mry = _tire_sum(W, l, 7, 3, 5)
 
     thd_l, thd_r = W[(Y + 14) * LANES + l], W[(Y + 15) * LANES + l]
-    tc_l, tc_r = throttle_at(W, l, t)
+    tc_l, tc_r = throttle_at(W, l, W[C_T * LANES + l])
     inv_w_max = W[D_INV_WMAX * LANES + l]
     t_max = W[P_TMAX * LANES + l]
     torque_l = motor_torque(t_max, tc_l, thd_l, inv_w_max)
@@ -256,8 +257,8 @@ def _assemble(W, l, t):
 
 
 @njit(error_model="numpy")
-def derivative_block(W, t):
-    """State derivative of every lane of a block at time t (s), into rows YD.
+def derivative_block(W):
+    """State derivative of every lane of a block at its lane's clock (row C_T, s), into rows YD.
 
     Also writes the throttles, motor torques (in*lbf), tire normal forces (lbf, positive
     pushing the vehicle up), contact flags, forward speed (in/s) and lateral
@@ -269,4 +270,4 @@ def derivative_block(W, t):
         for l in range(LANES):
             _tire_on_chassis(W, l, tire)
     for l in range(LANES):
-        _assemble(W, l, t)
+        _assemble(W, l)

@@ -142,6 +142,8 @@ K_LAT_ACC = _rows(1)  # acceleration of G toward the heading's right, in/s^2
 K_FWD_SPEED = _rows(1)  # velocity of G along the heading, in/s
 
 # Lane control.
+C_T = _rows(1)  # the lane's clock: C_STEP * dt, s
+C_STEP = _rows(1)  # Euler steps the lane has taken
 C_ACTIVE = _rows(1)  # 1.0 while the lane is stepping
 C_N_STEPS = _rows(1)  # steps this lane must take
 C_EXIT_MODE = _rows(1)  # EXIT_* code

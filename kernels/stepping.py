@@ -1,10 +1,12 @@
 """Explicit-Euler stepping of a batch of vehicles in lane blocks (listing ``sixwh_main03.m``).
 
 Each vehicle has its own parameter row, throttle plan and peak throttle. A block of
-``LANES`` vehicles steps together through one work array; a lane stops when its plan
-ends, when its state turns non-finite, or at the event its exit mode names. A partial
-last block is padded with copies of a real vehicle that never run, so every vehicle
-is computed by the same instructions wherever it sits in the batch.
+``LANES`` lanes steps through one work array, each lane on its own clock. A lane stops
+when its plan ends, when its state turns non-finite, or at the event its exit mode
+names; its summary is then written out and the lane takes the next vehicle of its
+chunk, so early exits free work instead of idling. Lanes without a vehicle hold a
+stopped copy of one, so every vehicle is computed by the same instructions wherever
+it sits in the batch: results do not depend on position, batch size or threads.
 """
 
 import math
@@ -14,7 +16,7 @@ from numba import njit, prange
 
 from .body import derivative_block
 from .layout import (
-    BLOCK_SIZE, C_ACTIVE, C_EXIT_MODE, C_N_STEPS, C_OVERTURN_RAD, D_GC_OVER_JXX,
+    BLOCK_SIZE, C_ACTIVE, C_EXIT_MODE, C_N_STEPS, C_OVERTURN_RAD, C_STEP, C_T, N_ROWS, D_GC_OVER_JXX,
     D_GC_OVER_JYY, D_GC_OVER_JZZ, D_TAN_SLOPE, D_INV_WMAX, D_GC_OVER_JL, D_GC_OVER_JR,
     D_INV_MASS, D_INV_VSAT_TRAC, D_INV_VSAT_LAT, D_INV_VSAT_RR, P_JL, P_JR, P_VSAT_TRAC,
     P_VSAT_LAT, P_VSAT_RR, EXIT_AT_LIFTOFF, EXIT_AT_OVERTURN,
@@ -38,48 +40,45 @@ def steps_for(t_end_s, dt_s):
 
 
 @njit(error_model="numpy")
-def _init_block(W, segment, vehicles, n_real, params, plan_times_s, plan_left, plan_right,
-                plan_rows, peak, exit_mode, dt_s, overturn_roll_deg):
-    """Fill a block's work array: parameters, derived constants, initial state, summaries."""
-    W[:] = 0.0
-    for l in range(LANES):
-        v = vehicles[l]
-        for p in range(N_PARAMS):
-            W[p * LANES + l] = params[v, p]
-        W[D_GC_OVER_JXX * LANES + l] = GC_LBM_IN_PER_LBF_S2 * (1.0 / params[v, P_JXX])
-        W[D_GC_OVER_JYY * LANES + l] = GC_LBM_IN_PER_LBF_S2 * (1.0 / params[v, P_JYY])
-        W[D_GC_OVER_JZZ * LANES + l] = GC_LBM_IN_PER_LBF_S2 * (1.0 / params[v, P_JZZ])
-        W[D_INV_WMAX * LANES + l] = 1.0 / (params[v, P_NMAX] * 2.0 * math.pi / 60.0)
-        W[D_GC_OVER_JL * LANES + l] = GC_LBM_IN_PER_LBF_S2 / params[v, P_JL]
-        W[D_GC_OVER_JR * LANES + l] = GC_LBM_IN_PER_LBF_S2 / params[v, P_JR]
-        W[D_INV_MASS * LANES + l] = 1.0 / params[v, P_MASS]
-        W[D_INV_VSAT_TRAC * LANES + l] = 1.0 / params[v, P_VSAT_TRAC]
-        W[D_INV_VSAT_LAT * LANES + l] = 1.0 / params[v, P_VSAT_LAT]
-        W[D_INV_VSAT_RR * LANES + l] = 1.0 / params[v, P_VSAT_RR]
-        # Octave's tand(x) is tan(x/180 * pi)
-        W[D_TAN_SLOPE * LANES + l] = math.tan(params[v, P_SLOPE] / 180.0 * math.pi)
-        segment[l] = 0
-        load_segment(W, l, plan_times_s[v], plan_left[v], plan_right[v], 0, peak[v])
+def _init_lane(W, l, v, segment, params, plan_times_s, plan_left, plan_right, plan_rows, peak,
+               exit_mode, dt_s, overturn_roll_deg, active):
+    """Put vehicle v in lane l: parameters, derived constants, initial state, empty summary."""
+    for row in range(N_ROWS):
+        W[row * LANES + l] = 0.0
+    for p in range(N_PARAMS):
+        W[p * LANES + l] = params[v, p]
+    W[D_GC_OVER_JXX * LANES + l] = GC_LBM_IN_PER_LBF_S2 * (1.0 / params[v, P_JXX])
+    W[D_GC_OVER_JYY * LANES + l] = GC_LBM_IN_PER_LBF_S2 * (1.0 / params[v, P_JYY])
+    W[D_GC_OVER_JZZ * LANES + l] = GC_LBM_IN_PER_LBF_S2 * (1.0 / params[v, P_JZZ])
+    W[D_INV_WMAX * LANES + l] = 1.0 / (params[v, P_NMAX] * 2.0 * math.pi / 60.0)
+    W[D_GC_OVER_JL * LANES + l] = GC_LBM_IN_PER_LBF_S2 / params[v, P_JL]
+    W[D_GC_OVER_JR * LANES + l] = GC_LBM_IN_PER_LBF_S2 / params[v, P_JR]
+    W[D_INV_MASS * LANES + l] = 1.0 / params[v, P_MASS]
+    W[D_INV_VSAT_TRAC * LANES + l] = 1.0 / params[v, P_VSAT_TRAC]
+    W[D_INV_VSAT_LAT * LANES + l] = 1.0 / params[v, P_VSAT_LAT]
+    W[D_INV_VSAT_RR * LANES + l] = 1.0 / params[v, P_VSAT_RR]
+    # Octave's tand(x) is tan(x/180 * pi)
+    W[D_TAN_SLOPE * LANES + l] = math.tan(params[v, P_SLOPE] / 180.0 * math.pi)
+    segment[l] = 0
+    load_segment(W, l, plan_times_s[v], plan_left[v], plan_right[v], 0, peak[v])
 
-        # static ride height of the listing: every tire sunk by m/(6k), level, at rest
-        z_design = -params[v, P_RADIUS] + params[v, P_MASS] / (6.0 * params[v, P_STIFF])
-        W[(Y + 0) * LANES + l] = 0.0 + params[v, P_CG]
-        W[(Y + 1) * LANES + l] = 0.0 + params[v, P_CG + 1]
-        W[(Y + 2) * LANES + l] = z_design + params[v, P_CG + 2]
+    # static ride height of the listing: every tire sunk by m/(6k), level, at rest
+    z_design = -params[v, P_RADIUS] + params[v, P_MASS] / (6.0 * params[v, P_STIFF])
+    W[(Y + 0) * LANES + l] = 0.0 + params[v, P_CG]
+    W[(Y + 1) * LANES + l] = 0.0 + params[v, P_CG + 1]
+    W[(Y + 2) * LANES + l] = z_design + params[v, P_CG + 2]
 
-        real = l < n_real
-        n_steps = steps_for(plan_times_s[v, plan_rows[v] - 1], dt_s)
-        W[C_ACTIVE * LANES + l] = 1.0 if real else 0.0
-        W[C_N_STEPS * LANES + l] = n_steps if real else 0.0
-        W[C_EXIT_MODE * LANES + l] = exit_mode[v]
-        W[C_OVERTURN_RAD * LANES + l] = overturn_roll_deg / _RAD_TO_DEG
-        W[R_STATUS * LANES + l] = STATUS_FINISHED
-        for row in (R_LIFT_T, R_LIFT_TIRE, R_LIFT_VFWD, R_LIFT_NL, R_LIFT_NR, R_LIFT_ALAT,
-                    R_LIFT_ROLL, R_OVERTURN_T):
-            W[row * LANES + l] = np.nan
-        for j in range(6):
-            W[(R_TIRE_LIFT_T + j) * LANES + l] = np.nan
-            W[(R_TIRE_MIN_LOAD + j) * LANES + l] = np.inf
+    W[C_ACTIVE * LANES + l] = 1.0 if active else 0.0
+    W[C_N_STEPS * LANES + l] = steps_for(plan_times_s[v, plan_rows[v] - 1], dt_s)
+    W[C_EXIT_MODE * LANES + l] = exit_mode[v]
+    W[C_OVERTURN_RAD * LANES + l] = overturn_roll_deg / _RAD_TO_DEG
+    W[R_STATUS * LANES + l] = STATUS_FINISHED
+    for row in (R_LIFT_T, R_LIFT_TIRE, R_LIFT_VFWD, R_LIFT_NL, R_LIFT_NR, R_LIFT_ALAT,
+                R_LIFT_ROLL, R_OVERTURN_T):
+        W[row * LANES + l] = np.nan
+    for j in range(6):
+        W[(R_TIRE_LIFT_T + j) * LANES + l] = np.nan
+        W[(R_TIRE_MIN_LOAD + j) * LANES + l] = np.inf
 
 
 # In the lane loops below every load is unconditional and conditions combine with & and |
@@ -145,9 +144,10 @@ def _record_events(W, l, t, active):
 
 
 @njit(inline="always", error_model="numpy")
-def _update_lane(W, l, t, dt_s):
-    """Events at t, then the Euler update y += yd*dt of lane l, and its stopping rules."""
+def _update_lane(W, l, dt_s):
+    """Events at the lane's clock, the Euler update y += yd*dt, the clock, the stopping rules."""
     active = W[C_ACTIVE * LANES + l] != 0.0
+    t = W[C_T * LANES + l]
     _record_events(W, l, t, active)
 
     xd = W[(Y + 8) * LANES + l]
@@ -211,8 +211,12 @@ def _update_lane(W, l, t, dt_s):
 
     distance = W[R_DISTANCE * LANES + l]
     W[R_DISTANCE * LANES + l] = distance + speed * dt_s if commit else distance
-    steps = W[R_STEPS * LANES + l] + (1.0 if commit else 0.0)
-    W[R_STEPS * LANES + l] = steps
+    committed = W[R_STEPS * LANES + l]
+    W[R_STEPS * LANES + l] = committed + 1.0 if commit else committed
+    step = W[C_STEP * LANES + l]
+    steps = step + 1.0 if active else step
+    W[C_STEP * LANES + l] = steps
+    W[C_T * LANES + l] = steps * dt_s
 
     diverged = active & (not finite)
     status = W[R_STATUS * LANES + l]
@@ -228,82 +232,69 @@ def _update_lane(W, l, t, dt_s):
 
 
 @njit(error_model="numpy")
-def update_block(W, t, dt_s):
-    """Events at t (s) and the Euler step dt_s (s) of every lane of a block."""
+def update_block(W, dt_s):
+    """Events and the Euler step dt_s (s) of every lane of a block."""
     for l in range(LANES):
-        _update_lane(W, l, t, dt_s)
+        _update_lane(W, l, dt_s)
 
 
 @njit(error_model="numpy")
-def _finish_block(W, out, vehicles, n_real):
-    """Classify each real lane and copy its summary row into out."""
-    for l in range(n_real):
-        status = W[R_STATUS * LANES + l]
-        if status != STATUS_DIVERGED:
-            if W[R_OVERTURN_T * LANES + l] == W[R_OVERTURN_T * LANES + l]:
-                status = STATUS_OVERTURNED
-            elif W[R_LIFT_T * LANES + l] == W[R_LIFT_T * LANES + l]:
-                status = STATUS_LIFTED
-        W[R_STATUS * LANES + l] = status
-        for j in range(6):
-            row = (R_TIRE_MIN_LOAD + j) * LANES + l
-            W[row] = np.nan if W[row] == np.inf else W[row]
-        for i in range(N_STATES):
-            W[(R_FINAL + i) * LANES + l] = W[(Y + i) * LANES + l]
-        v = vehicles[l]
-        for r in range(N_RESULTS):
-            out[v, r] = W[(R_FIRST + r) * LANES + l]
+def _finish_lane(W, l, out_row):
+    """Classify lane l's run and copy its summary into out_row (layout.RESULT_NAMES)."""
+    status = W[R_STATUS * LANES + l]
+    if status != STATUS_DIVERGED:
+        if W[R_OVERTURN_T * LANES + l] == W[R_OVERTURN_T * LANES + l]:
+            status = STATUS_OVERTURNED
+        elif W[R_LIFT_T * LANES + l] == W[R_LIFT_T * LANES + l]:
+            status = STATUS_LIFTED
+    W[R_STATUS * LANES + l] = status
+    for j in range(6):
+        row = (R_TIRE_MIN_LOAD + j) * LANES + l
+        W[row] = np.nan if W[row] == np.inf else W[row]
+    for i in range(N_STATES):
+        W[(R_FINAL + i) * LANES + l] = W[(Y + i) * LANES + l]
+    for r in range(N_RESULTS):
+        out_row[r] = W[(R_FIRST + r) * LANES + l]
 
 
 @njit(error_model="numpy")
-def _block_members(block, n_vehicles):
-    """Vehicle index of each lane of a block (pad lanes repeat the block's first vehicle)."""
-    vehicles = np.empty(LANES, dtype=np.int64)
-    first = block * LANES
-    n_real = min(LANES, n_vehicles - first)
-    for l in range(LANES):
-        vehicles[l] = first + l if l < n_real else first
-    return vehicles, n_real
-
-
-@njit(error_model="numpy")
-def _max_steps(W):
-    n = 0.0
-    for l in range(LANES):
-        n = max(n, W[C_N_STEPS * LANES + l])
-    return int(n)
-
-
-@njit(error_model="numpy")
-def _any_active(W):
-    for l in range(LANES):
-        if W[C_ACTIVE * LANES + l] != 0.0:
-            return True
-    return False
-
-
-@njit(error_model="numpy")
-def _run_block(block, params, plan_times_s, plan_left, plan_right, plan_rows, peak, exit_mode,
-               dt_s, overturn_roll_deg, out):
+def _run_chunk(first, stop, params, plan_times_s, plan_left, plan_right, plan_rows, peak,
+               exit_mode, dt_s, overturn_roll_deg, out):
+    """Simulate vehicles first..stop-1 through one lane block, refilling lanes as they stop."""
     W = np.empty(BLOCK_SIZE)
     segment = np.zeros(LANES, dtype=np.int64)
-    vehicles, n_real = _block_members(block, params.shape[0])
-    _init_block(W, segment, vehicles, n_real, params, plan_times_s, plan_left, plan_right,
-                plan_rows, peak, exit_mode, dt_s, overturn_roll_deg)
-    for i in range(_max_steps(W)):
-        t = i * dt_s
-        advance_segments(W, segment, t, vehicles, plan_times_s, plan_left, plan_right,
-                         plan_rows, peak)
-        derivative_block(W, t)
-        update_block(W, t, dt_s)
-        if i % 64 == 63 and not _any_active(W):
-            break
-    _finish_block(W, out, vehicles, n_real)
+    vehicles = np.full(LANES, -1, dtype=np.int64)
+    waiting = first
+    for l in range(LANES):
+        if waiting < stop:
+            vehicles[l] = waiting
+            waiting += 1
+        _init_lane(W, l, vehicles[l] if vehicles[l] >= 0 else first, segment, params,
+                   plan_times_s, plan_left, plan_right, plan_rows, peak, exit_mode, dt_s,
+                   overturn_roll_deg, vehicles[l] >= 0)
+    running = True
+    while running:
+        advance_segments(W, segment, vehicles, plan_times_s, plan_left, plan_right, plan_rows,
+                         peak)
+        derivative_block(W)
+        update_block(W, dt_s)
+        running = False
+        for l in range(LANES):
+            if W[C_ACTIVE * LANES + l] == 0.0 and vehicles[l] >= 0:
+                _finish_lane(W, l, out[vehicles[l]])
+                vehicles[l] = -1
+                if waiting < stop:
+                    vehicles[l] = waiting
+                    waiting += 1
+                    _init_lane(W, l, vehicles[l], segment, params, plan_times_s, plan_left,
+                               plan_right, plan_rows, peak, exit_mode, dt_s, overturn_roll_deg,
+                               True)
+            running = running or vehicles[l] >= 0
 
 
 @njit(parallel=True, error_model="numpy", cache=True)
 def run_batch(params, plan_times_s, plan_left, plan_right, plan_rows, peak, exit_mode, dt_s,
-              overturn_roll_deg, out):
+              overturn_roll_deg, out, n_chunks=16):
     """Simulate a batch of vehicles and write one summary row per vehicle into out.
 
     Parameters
@@ -325,11 +316,21 @@ def run_batch(params, plan_times_s, plan_left, plan_right, plan_rows, peak, exit
         |roll| beyond which a vehicle counts as overturned, deg.
     out : (N, N_RESULTS) float64
         Receives the summaries, columns ``layout.RESULT_NAMES``.
+    n_chunks : int
+        Contiguous chunks the batch is cut into and run in parallel, each through one
+        lane block (at most one chunk per 16 vehicles). Two or more per thread balance
+        the load; fewer, longer chunks waste less at each chunk's end. A vehicle's row
+        is the same whatever the chunking.
     """
-    n_blocks = (params.shape[0] + LANES - 1) // LANES
-    for block in prange(n_blocks):
-        _run_block(block, params, plan_times_s, plan_left, plan_right, plan_rows, peak,
-                   exit_mode, dt_s, overturn_roll_deg, out)
+    n = params.shape[0]
+    n_chunks = max(1, min((n + LANES - 1) // LANES, n_chunks))
+    per_chunk = (n + n_chunks - 1) // n_chunks
+    for chunk in prange(n_chunks):
+        first = chunk * per_chunk
+        stop = min(n, first + per_chunk)
+        if first < stop:
+            _run_chunk(first, stop, params, plan_times_s, plan_left, plan_right, plan_rows,
+                       peak, exit_mode, dt_s, overturn_roll_deg, out)
 
 
 @njit(error_model="numpy", cache=True)
@@ -342,34 +343,40 @@ def run_trajectories(params, plan_times_s, plan_left, plan_right, plan_rows, pea
     (in*lbf) and tire normal forces (lbf) the derivative computed from them
     (``layout.TRAJ_NAMES``). ``traj_rows`` (N,) receives how many rows were written.
     """
-    n_blocks = (params.shape[0] + LANES - 1) // LANES
+    n = params.shape[0]
     W = np.empty(BLOCK_SIZE)
     segment = np.zeros(LANES, dtype=np.int64)
-    for block in range(n_blocks):
-        vehicles, n_real = _block_members(block, params.shape[0])
-        _init_block(W, segment, vehicles, n_real, params, plan_times_s, plan_left, plan_right,
-                    plan_rows, peak, exit_mode, dt_s, overturn_roll_deg)
-        for l in range(n_real):
-            traj_rows[vehicles[l]] = 0
-        for i in range(_max_steps(W)):
-            t = i * dt_s
-            advance_segments(W, segment, t, vehicles, plan_times_s, plan_left, plan_right,
+    vehicles = np.full(LANES, -1, dtype=np.int64)
+    for first in range(0, n, LANES):
+        for l in range(LANES):
+            v = first + l
+            vehicles[l] = v if v < n else -1
+            _init_lane(W, l, v if v < n else first, segment, params, plan_times_s, plan_left,
+                       plan_right, plan_rows, peak, exit_mode, dt_s, overturn_roll_deg, v < n)
+            if v < n:
+                traj_rows[v] = 0
+        running = True
+        while running:
+            advance_segments(W, segment, vehicles, plan_times_s, plan_left, plan_right,
                              plan_rows, peak)
-            derivative_block(W, t)
-            for l in range(n_real):
-                if W[C_ACTIVE * LANES + l] == 0.0:
+            derivative_block(W)
+            for l in range(LANES):
+                v = vehicles[l]
+                if v < 0 or W[C_ACTIVE * LANES + l] == 0.0:
                     continue
-                last = W[R_STEPS * LANES + l] + 1.0 >= W[C_N_STEPS * LANES + l]
-                if i % record_every == 0 or last:
-                    v = vehicles[l]
-                    r = traj_rows[v]
-                    if r < traj.shape[1]:
-                        _record_row(W, l, t, traj[v, r])
-                        traj_rows[v] = r + 1
-            update_block(W, t, dt_s)
-            if not _any_active(W):
-                break
-        _finish_block(W, out, vehicles, n_real)
+                step = W[C_STEP * LANES + l]
+                last = step + 1.0 >= W[C_N_STEPS * LANES + l]
+                r = traj_rows[v]
+                if (int(step) % record_every == 0 or last) and r < traj.shape[1]:
+                    _record_row(W, l, W[C_T * LANES + l], traj[v, r])
+                    traj_rows[v] = r + 1
+            update_block(W, dt_s)
+            running = False
+            for l in range(LANES):
+                if W[C_ACTIVE * LANES + l] == 0.0 and vehicles[l] >= 0:
+                    _finish_lane(W, l, out[vehicles[l]])
+                    vehicles[l] = -1
+                running = running or vehicles[l] >= 0
 
 
 @njit(inline="always", error_model="numpy")

@@ -8,7 +8,7 @@ then evaluates ``slope * (t - t0) + y0``, the formula Octave's ``interp1`` uses.
 
 from numba import njit
 
-from .layout import LANES, S_SLOPE_L, S_SLOPE_R, S_T0, S_T1, S_Y0_L, S_Y0_R
+from .layout import C_T, LANES, S_SLOPE_L, S_SLOPE_R, S_T0, S_T1, S_Y0_L, S_Y0_R
 
 
 @njit(inline="always", error_model="numpy")
@@ -27,11 +27,13 @@ def load_segment(W, l, times_s, left, right, k, peak):
 
 
 @njit(inline="always", error_model="numpy")
-def advance_segments(W, segment, t, vehicles, plan_times_s, plan_left, plan_right, plan_rows,
-                     peak):
-    """Move every lane of a block to the plan segment that holds time t (s)."""
+def advance_segments(W, segment, vehicles, plan_times_s, plan_left, plan_right, plan_rows, peak):
+    """Move every occupied lane (vehicle index >= 0) to the plan segment holding its clock."""
     for l in range(LANES):
         v = vehicles[l]
+        if v < 0:
+            continue
+        t = W[C_T * LANES + l]
         k = segment[l]
         if k < plan_rows[v] - 2 and t >= plan_times_s[v, k + 1]:
             while k < plan_rows[v] - 2 and t >= plan_times_s[v, k + 1]:

@@ -55,7 +55,8 @@ def run_packed(packed, dt_s=THESIS_DT_S, overturn_roll_deg=DEFAULT_OVERTURN_ROLL
     check_run_settings(dt_s, overturn_roll_deg)
     out = np.full((len(packed), layout.N_RESULTS), np.nan)
     with numba_threads(n_threads):
-        run_batch(*packed.kernel_args(), float(dt_s), float(overturn_roll_deg), out)
+        n_chunks = 2 * numba.get_num_threads()
+        run_batch(*packed.kernel_args(), float(dt_s), float(overturn_roll_deg), out, n_chunks)
     return out
 
 

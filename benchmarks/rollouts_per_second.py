@@ -1,0 +1,212 @@
+"""Rollouts per second of the batch kernel, against baselines measured in the same run.
+
+Work unit (issue 3): the thesis J-turn (plan02, 6 s at dt = 1 ms: 6001 Euler steps) on
+the thesis vehicle, peak throttle spread over 0.8-1.0. Measured, in one run:
+
+* the Numba batch kernel at batch sizes 1 .. 8192 on 1 and 2 threads;
+* the plain NumPy reference stepper (kernels/reference.py) on the same work;
+* cold compile time (a fresh process, an empty cache) and time to a first result in a
+  second process with the cache warm;
+* early exit: the same batch stopped at first lift-off against the full runs.
+
+Prints a table and writes the figures, with the CPU model, core count, library
+versions and the machine's load, as JSON. ``--quick`` is a small version CI runs so
+the script never rots; its figures are not the ones to quote.
+
+    python benchmarks/rollouts_per_second.py            # full run, a few minutes
+    python benchmarks/rollouts_per_second.py --quick
+"""
+
+import argparse
+import json
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+
+import llvmlite  # noqa: E402
+import numba  # noqa: E402
+
+from kernels.reference import reference_rollout  # noqa: E402
+from kernels.stepping import steps_for  # noqa: E402
+from sweeper import Rollout, pack, plan_named, vehicle_parameters  # noqa: E402
+from sweeper.simulate import run_packed  # noqa: E402
+
+DT_S = 0.001
+PEAK_RANGE = (0.8, 1.0)
+MANEUVER = "jturn"
+STEPS_PER_ROLLOUT = steps_for(plan_named(MANEUVER).duration_s, DT_S)
+
+_FIRST_RESULT_SCRIPT = """
+import time, sys
+start = time.perf_counter()
+sys.path.insert(0, {repo!r})
+from sweeper import Rollout, simulate
+simulate([Rollout("jturn", 0.9)])
+print(time.perf_counter() - start)
+"""
+
+
+def work_unit(n, exit_at="never"):
+    peaks = np.linspace(*PEAK_RANGE, n) if n > 1 else np.array([0.9])
+    return pack([Rollout(MANEUVER, float(p), exit_at=exit_at) for p in peaks], DT_S)
+
+
+def time_kernel(packed, n_threads, repeats):
+    """Best wall time (s) of running a packed batch, and the Euler steps it took."""
+    best = np.inf
+    for _ in range(repeats):
+        start = time.perf_counter()
+        out = run_packed(packed, DT_S, n_threads=n_threads)
+        best = min(best, time.perf_counter() - start)
+    return best, float(out[:, 1].sum())
+
+
+def time_reference(n_rollouts):
+    """Seconds per rollout of the NumPy reference stepper on the work unit."""
+    params = vehicle_parameters()
+    plan = plan_named(MANEUVER)
+    peaks = np.linspace(*PEAK_RANGE, n_rollouts) if n_rollouts > 1 else [0.9]
+    start = time.perf_counter()
+    for peak in peaks:
+        reference_rollout(params, plan, float(peak), DT_S)
+    return (time.perf_counter() - start) / len(peaks)
+
+
+def time_in_fresh_process(cache_dir):
+    """Wall time (s) of a new Python process importing the package and simulating once."""
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(cache_dir))
+    code = _FIRST_RESULT_SCRIPT.format(repo=str(REPO))
+    start = time.perf_counter()
+    done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                          check=True)
+    wall = time.perf_counter() - start
+    return wall, float(done.stdout.strip().splitlines()[-1])
+
+
+def cpu_model():
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
+def measure(quick):
+    batch_sizes = [1, 16, 256] if quick else [1, 16, 64, 256, 1024, 4096, 8192]
+    repeats = 1 if quick else 3
+    results = {"rows": []}
+    load_before = os.getloadavg()
+
+    with tempfile.TemporaryDirectory() as cache:
+        cold_wall, _ = time_in_fresh_process(cache)
+        warm_wall, warm_in_process = time_in_fresh_process(cache)
+    results["cold_start_to_first_result_s"] = cold_wall
+    results["warm_start_to_first_result_s"] = warm_wall
+    results["warm_import_and_first_result_in_process_s"] = warm_in_process
+
+    run_packed(work_unit(1))  # load this process's kernels before timing
+    for n in batch_sizes:
+        packed = work_unit(n)
+        row = {"batch": n}
+        for threads in (1, 2):
+            seconds, steps = time_kernel(packed, threads, repeats)
+            row[f"seconds_{threads}t"] = seconds
+            row[f"rollouts_per_s_{threads}t"] = n / seconds
+            row[f"ns_per_vehicle_step_per_core_{threads}t"] = seconds * threads / steps * 1e9
+        row["speedup_2t_over_1t"] = row["seconds_1t"] / row["seconds_2t"]
+        results["rows"].append(row)
+
+    reference_s = time_reference(1 if quick else 3)
+    results["numpy_reference_s_per_rollout"] = reference_s
+    results["numpy_reference_rollouts_per_s"] = 1.0 / reference_s
+    best = max(results["rows"], key=lambda r: r["rollouts_per_s_2t"])
+    results["best_kernel_rollouts_per_s"] = best["rollouts_per_s_2t"]
+    results["best_kernel_batch"] = best["batch"]
+    results["kernel_over_numpy_reference"] = best["rollouts_per_s_2t"] * reference_s
+
+    n_exit = 256 if quick else 1024
+    full_s, full_steps = time_kernel(work_unit(n_exit), 2, repeats)
+    exit_s, exit_steps = time_kernel(work_unit(n_exit, exit_at="liftoff"), 2, repeats)
+    results["early_exit"] = {
+        "batch": n_exit,
+        "full_seconds": full_s,
+        "exit_at_liftoff_seconds": exit_s,
+        "steps_fraction": exit_steps / full_steps,
+        "time_fraction": exit_s / full_s,
+    }
+
+    results["machine"] = {
+        "cpu_model": cpu_model(),
+        "cpu_count": os.cpu_count(),
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "numba": numba.__version__,
+        "llvmlite": llvmlite.__version__,
+        "numba_cpu_name": numba.config.CPU_NAME,
+        "prefers_512_bit_vectors": "-prefer-256-bit" in (numba.config.CPU_FEATURES or ""),
+        "load_average_before": load_before,
+        "load_average_after": os.getloadavg(),
+    }
+    results["work_unit"] = {"maneuver": MANEUVER, "peak_throttle_range": PEAK_RANGE, "dt_s": DT_S,
+                            "steps_per_rollout": STEPS_PER_ROLLOUT}
+    results["quick"] = quick
+    return results
+
+
+def print_table(results, out=sys.stdout):
+    print(f"J-turn, {STEPS_PER_ROLLOUT} Euler steps per rollout; {results['machine']['cpu_model']}, "
+          f"{results['machine']['cpu_count']} cores; load {results['machine']['load_average_before'][0]:.2f}"
+          f" -> {results['machine']['load_average_after'][0]:.2f}", file=out)
+    print(f"{'batch':>6} {'ns/veh-step/core 1t':>20} {'2t':>8} {'rollouts/s 1t':>14} {'2t':>9} "
+          f"{'2t/1t':>6} {'x numpy':>9}", file=out)
+    reference_s = results["numpy_reference_s_per_rollout"]
+    for row in results["rows"]:
+        print(f"{row['batch']:>6} {row['ns_per_vehicle_step_per_core_1t']:>20.1f} "
+              f"{row['ns_per_vehicle_step_per_core_2t']:>8.1f} {row['rollouts_per_s_1t']:>14.0f} "
+              f"{row['rollouts_per_s_2t']:>9.0f} {row['speedup_2t_over_1t']:>6.2f} "
+              f"{row['rollouts_per_s_2t'] * reference_s:>9.0f}", file=out)
+    print(f"NumPy reference stepper: {reference_s:.3f} s per rollout "
+          f"({1 / reference_s:.3f} rollouts/s, 1 core)", file=out)
+    print(f"best kernel: {results['best_kernel_rollouts_per_s']:.0f} rollouts/s at batch "
+          f"{results['best_kernel_batch']} = {results['kernel_over_numpy_reference']:.0f} x NumPy reference",
+          file=out)
+    print(f"cold start to first result (empty cache, compile included): "
+          f"{results['cold_start_to_first_result_s']:.1f} s; warm cache, new process: "
+          f"{results['warm_start_to_first_result_s']:.2f} s", file=out)
+    ee = results["early_exit"]
+    print(f"early exit at lift-off, batch {ee['batch']}: {ee['steps_fraction']:.3f} of the steps, "
+          f"{ee['time_fraction']:.3f} of the time", file=out)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--quick", action="store_true",
+                        help="small batches and one repeat (for CI: checks the script runs)")
+    parser.add_argument("--json", type=Path, default=None, metavar="FILE",
+                        help="where to write the figures (default: benchmarks/results/"
+                             "rollouts_per_second[_quick].json)")
+    args = parser.parse_args(argv)
+    results = measure(args.quick)
+    print_table(results)
+    path = args.json or REPO / "benchmarks" / "results" / (
+        "rollouts_per_second_quick.json" if args.quick else "rollouts_per_second.json")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(results, indent=2))
+    print(f"figures written to {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
