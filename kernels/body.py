@@ -20,13 +20,14 @@ from .layout import (
     D_GC_OVER_JL, D_GC_OVER_JR, D_GC_OVER_JXX, D_GC_OVER_JYY, D_GC_OVER_JZZ, D_INV_MASS,
     D_INV_VSAT_LAT, D_INV_VSAT_RR, D_INV_VSAT_TRAC, D_INV_WMAX, D_TAN_SLOPE, K_CONTACT,
     K_FWD_SPEED, K_LAT_ACC, K_LOAD, K_TC_L, K_TC_R, K_TM_L, K_TM_R, KIN_A, KIN_AD,
-    KIN_AXLE_SIDE, KIN_COS_YAW, KIN_EULER_RATES, KIN_RD, KIN_RDD, KIN_SIN_YAW, KIN_W_SIDE,
+    KIN_AXLE_SIDE, KIN_COS_YAW, KIN_EULER_RATES, KIN_RD, KIN_RDD, KIN_ROLL_DIR_SIDE,
+    KIN_SIN_YAW, KIN_SPIN_SIDE,
     LANES, P_AXLE_L, P_AXLE_R, P_CG, P_DAMP, P_GRAVITY, P_HUB, P_MASS, P_MU, P_MU_RR,
     P_RADIUS, P_STIFF, P_TMAX, TIRE_OUT, TIRE_OUT_STRIDE, Y, YD,
 )
 from .motor import motor_torque
 from .throttle import throttle_at
-from .tire import tire_contact
+from .tire import rolling_direction, tire_contact
 from .trig import sin_cos
 
 
@@ -112,12 +113,16 @@ def _kinematics(W, l):
     W[(KIN_AXLE_SIDE + 3) * LANES + l] = urx
     W[(KIN_AXLE_SIDE + 4) * LANES + l] = ury
     W[(KIN_AXLE_SIDE + 5) * LANES + l] = urz
-    W[(KIN_W_SIDE + 0) * LANES + l] = wgx + thd_l * ulx
-    W[(KIN_W_SIDE + 1) * LANES + l] = wgy + thd_l * uly
-    W[(KIN_W_SIDE + 2) * LANES + l] = wgz + thd_l * ulz
-    W[(KIN_W_SIDE + 3) * LANES + l] = wgx + thd_r * urx
-    W[(KIN_W_SIDE + 4) * LANES + l] = wgy + thd_r * ury
-    W[(KIN_W_SIDE + 5) * LANES + l] = wgz + thd_r * urz
+    ux, uy, spin = rolling_direction(wgx + thd_l * ulx, wgy + thd_l * uly, wgz + thd_l * ulz,
+                                     ulx, uly)
+    W[(KIN_ROLL_DIR_SIDE + 0) * LANES + l] = ux
+    W[(KIN_ROLL_DIR_SIDE + 1) * LANES + l] = uy
+    W[(KIN_SPIN_SIDE + 0) * LANES + l] = spin
+    ux, uy, spin = rolling_direction(wgx + thd_r * urx, wgy + thd_r * ury, wgz + thd_r * urz,
+                                     urx, ury)
+    W[(KIN_ROLL_DIR_SIDE + 2) * LANES + l] = ux
+    W[(KIN_ROLL_DIR_SIDE + 3) * LANES + l] = uy
+    W[(KIN_SPIN_SIDE + 1) * LANES + l] = spin
 
     # design point D (front axle midline): rD = rG - A sG, rdD = rdG - Ad sG
     sgx, sgy, sgz = W[P_CG * LANES + l], W[(P_CG + 1) * LANES + l], W[(P_CG + 2) * LANES + l]
@@ -147,12 +152,11 @@ def _tire_on_chassis(W, l, tire):
     vx = W[(KIN_RDD + 0) * LANES + l] + (d11 * sx + d12 * sy + d13 * sz)
     vy = W[(KIN_RDD + 1) * LANES + l] + (d21 * sx + d22 * sy + d23 * sz)
     vz = W[(KIN_RDD + 2) * LANES + l] + (d31 * sx + d32 * sy + d33 * sz)
-    side = 3 * (tire // 3)
+    side = tire // 3
     cz, fx, fy, fz, in_contact = tire_contact(
         hx, hy, hz, vx, vy, vz,
-        W[(KIN_W_SIDE + side) * LANES + l], W[(KIN_W_SIDE + side + 1) * LANES + l],
-        W[(KIN_W_SIDE + side + 2) * LANES + l],
-        W[(KIN_AXLE_SIDE + side) * LANES + l], W[(KIN_AXLE_SIDE + side + 1) * LANES + l],
+        W[(KIN_ROLL_DIR_SIDE + 2 * side) * LANES + l], W[(KIN_ROLL_DIR_SIDE + 2 * side + 1) * LANES + l],
+        W[(KIN_SPIN_SIDE + side) * LANES + l],
         W[P_RADIUS * LANES + l], W[P_STIFF * LANES + l], W[P_DAMP * LANES + l],
         W[P_MU * LANES + l], W[P_MU_RR * LANES + l], W[D_INV_VSAT_TRAC * LANES + l],
         W[D_INV_VSAT_LAT * LANES + l], W[D_INV_VSAT_RR * LANES + l], W[D_TAN_SLOPE * LANES + l])

@@ -9,7 +9,38 @@ W_SPIN_MIN_RPS = 0.0001
 
 
 @njit(inline="always", error_model="numpy")
-def tire_contact(hub_x, hub_y, hub_z, hub_vx, hub_vy, hub_vz, wx, wy, wz, axle_x, axle_y,
+def rolling_direction(wx, wy, wz, axle_x, axle_y):
+    """Direction of w x rho for the vertical rho = (0, 0, rho_z) of every tire on one side.
+
+    Parameters
+    ----------
+    wx, wy, wz : float
+        Angular velocity of the side's wheels, rad/s, global.
+    axle_x, axle_y : float
+        Horizontal part of the axle's unit direction, used when the wheels are still.
+
+    Returns
+    -------
+    ux, uy : float
+        Unit horizontal vector; w x rho = (ux, uy) * spin * rho_z for every tire of the side.
+    spin : float
+        |w x rho| / |rho_z|, rad/s; 0 when the wheels are still (the listing's Vroll = 0).
+
+    Notes
+    -----
+    The listing normalizes w x rho tire by tire; since rho is vertical for every tire,
+    the direction is shared by the side's three tires (rounding aside).
+    """
+    spinning = wx * wx + wy * wy + wz * wz > W_SPIN_MIN_RPS * W_SPIN_MIN_RPS
+    ex = wy if spinning else axle_y
+    ey = -wx if spinning else -axle_x
+    norm = math.sqrt(ex * ex + ey * ey)
+    inv_norm = 1.0 / norm
+    return ex * inv_norm, ey * inv_norm, (norm if spinning else 0.0)
+
+
+@njit(inline="always", error_model="numpy")
+def tire_contact(hub_x, hub_y, hub_z, hub_vx, hub_vy, hub_vz, roll_ux, roll_uy, spin,
                  radius, stiffness, damping, mu, mu_rr, inv_vsat_trac, inv_vsat_lat, inv_vsat_rr,
                  tan_slope):
     """Contact point height and contact force of one tire, global frame (z down).
@@ -20,10 +51,8 @@ def tire_contact(hub_x, hub_y, hub_z, hub_vx, hub_vy, hub_vz, wx, wy, wz, axle_x
         Hub position, in.
     hub_vx, hub_vy, hub_vz : float
         Hub velocity, in/s.
-    wx, wy, wz : float
-        Wheel angular velocity, rad/s.
-    axle_x, axle_y : float
-        Horizontal components of the axle unit direction (used when the wheel is still).
+    roll_ux, roll_uy, spin : float
+        The side's ``rolling_direction``: unit direction and rate (rad/s) of w x rho.
     radius, stiffness, damping : float
         Tire radius (in), radial stiffness (lbf/in), radial damping (lbf*s/in).
     mu, mu_rr : float
@@ -55,24 +84,16 @@ def tire_contact(hub_x, hub_y, hub_z, hub_vx, hub_vy, hub_vz, wx, wy, wz, axle_x
     rolling_radius = abs(rho_z)
     in_contact = rolling_radius < radius
 
-    spinning = wx * wx + wy * wy + wz * wz > W_SPIN_MIN_RPS * W_SPIN_MIN_RPS
-    # velocity of the contact point relative to the hub: w x rho (axle x rho if still)
-    vc_x = (wy if spinning else axle_y) * rho_z
-    vc_y = -((wx if spinning else axle_x) * rho_z)
-    vc_norm = math.sqrt(vc_x * vc_x + vc_y * vc_y)
-    v_roll = vc_norm if spinning else 0.0
-
-    # normal, ground to hub: -rho_z / |rho_z|, exactly
+    # normal (ground to hub) -rho/|rho| = (0, 0, n_z); rolling direction -(w x rho)/|w x rho|
+    # = n_z (roll_ux, roll_uy); lateral = normal x rolling = (-roll_uy, roll_ux)
     n_z = -1.0 if rho_z > 0.0 else 1.0
-    inv_vc_norm = 1.0 / vc_norm
-    r_x = -(vc_x * inv_vc_norm)  # rolling direction
-    r_y = -(vc_y * inv_vc_norm)
-    l_x = -(n_z * r_y)  # lateral = normal x rolling
-    l_y = n_z * r_x
+    r_x = n_z * roll_ux
+    r_y = n_z * roll_uy
+    v_roll = rolling_radius * spin
 
     v_nor = n_z * hub_vz
     v_rol = r_x * hub_vx + r_y * hub_vy
-    v_lat = l_x * hub_vx + l_y * hub_vy
+    v_lat = roll_ux * hub_vy - roll_uy * hub_vx
 
     slip = v_roll - v_rol
     # min([x 1]) as Octave computes it (a NaN x gives 1); sign(x) as MATLAB's
@@ -89,8 +110,8 @@ def tire_contact(hub_x, hub_y, hub_z, hub_vx, hub_vy, hub_vz, wx, wy, wz, axle_x
     f_rol = mu_trac * f_nor * sign_slip + (-(mu_roll * f_nor))
     f_lat = -mu_lat * f_nor * sign_lat
 
-    fx = f_rol * r_x + f_lat * l_x
-    fy = f_rol * r_y + f_lat * l_y
+    fx = f_rol * r_x - f_lat * roll_uy
+    fy = f_rol * r_y + f_lat * roll_ux
     fz = f_nor * n_z
     if not in_contact:
         fx = 0.0
