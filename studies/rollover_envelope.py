@@ -1,0 +1,326 @@
+"""The rollover envelope of the thesis vehicle: the speeds at which a tire lifts off and it overturns.
+
+For every configuration (maneuver x CG height above the axle x tire stiffness x any
+other swept parameter) a critical-throttle search (``sweeper.search``) finds the
+smallest peak throttle at which a tire leaves the ground and the smallest at which
+the vehicle overturns, to +-0.001 throttle (+-0.5 rpm of commanded axle speed, the
+thesis's convention: peak throttle x 500 rpm).
+
+Writes into the output folder:
+
+- ``envelope.parquet``: one row per (configuration, event), the critical throttle and
+  axle speed, the measured wheel speeds, forward speed and lateral acceleration at
+  lift-off and the first tire to lift; nulls where the event did not happen in the
+  searched range (see ``sweeper.search`` for every column);
+- ``probes.parquet``: every rollout the search ran, with its summary;
+- ``figures/critical_speed_vs_cg.png``: critical axle speed against CG height, one
+  line per tire stiffness, a panel per maneuver and event;
+- ``figures/heatmap_<maneuver>.png``: the same as a CG height x stiffness heatmap;
+- ``figures/detail_path.png``, ``detail_throttle_wheels.png``, ``detail_tire_forces.png``:
+  thesis-style plots (Figs 5.12/5.15, 5.11, 5.13) of one configuration just below
+  and just above its lift-off threshold and just above its overturn threshold;
+- ``summary.md``: the run's settings, timings and critical-speed tables.
+
+Run: ``python -m studies.rollover_envelope --out DIR [--quick]`` (``--help`` for options).
+"""
+
+import argparse
+import sys
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from sweeper.plots import (
+    critical_speed_heatmap, critical_speed_vs_parameter, path_plot, throttle_and_wheel_speeds,
+    tire_normal_forces,
+)
+from sweeper.rollout import Rollout
+from sweeper.search import (
+    DEFAULT_COARSE_STEP, DEFAULT_THROTTLE_RANGE, DEFAULT_TOLERANCE, EVENTS, find_critical_throttles,
+)
+from sweeper.simulate import trajectories
+
+from .common import (
+    THESIS_CG_HEIGHT_ABOVE_AXLE_IN, THESIS_TIRE_STIFFNESS_LBF_PER_IN, format_rpm, grid_configurations,
+    maneuver_label, output_folder, parse_assignment, parse_values, resolve_maneuver,
+)
+
+CG = "cg_height_above_axle_in"
+STIFFNESS = "tire_stiffness_lbf_per_in"
+
+DEFAULT_MANEUVERS = ("jturn", "lane_change", "circle")
+DEFAULT_CG_HEIGHTS_IN = tuple(float(v) for v in np.arange(0.0, 20.0 + 1e-9, 2.0))
+DEFAULT_STIFFNESSES_LBF_PER_IN = (5.0, 7.5, 10.0, 15.0, 20.0, 30.0, 40.0)
+QUICK_CG_HEIGHTS_IN = (5.0, 10.0, 15.0)
+QUICK_STIFFNESSES_LBF_PER_IN = (10.0, 30.0)
+DETAIL_EVERY = 5  # trajectory rows every 5 ms: smooth curves, small files
+
+
+@dataclass
+class EnvelopeStudy:
+    """What ``run_study`` produced: the tables, the files written and the timings (s)."""
+
+    envelope: pd.DataFrame
+    probes: pd.DataFrame
+    files: list
+    timings_s: dict
+    rounds: int
+    summary: str = ""
+    detail: dict = field(default_factory=dict)
+
+
+def run_study(out_dir, maneuvers=DEFAULT_MANEUVERS, cg_heights_in=DEFAULT_CG_HEIGHTS_IN,
+              stiffnesses_lbf_per_in=DEFAULT_STIFFNESSES_LBF_PER_IN, sweeps=None, fixed=None,
+              throttle_range=DEFAULT_THROTTLE_RANGE, coarse_step=DEFAULT_COARSE_STEP,
+              tolerance=DEFAULT_TOLERANCE, detail_maneuver=None, n_threads=None, out=sys.stdout):
+    """Search the envelope over the grid, write tables and figures into ``out_dir``.
+
+    Parameters
+    ----------
+    out_dir : path
+        Output folder (created if missing; files in it are overwritten).
+    maneuvers : sequence of str or Plan
+        Plan names (``sweeper.plan_names()``) or Plans.
+    cg_heights_in : sequence of float
+        CG heights above the axle plane, in (the thesis vehicle: 10).
+    stiffnesses_lbf_per_in : sequence of float
+        Tire radial stiffnesses, lbf/in (the thesis vehicle: 10).
+    sweeps : dict, optional
+        Further parameters to sweep, name -> values (unit in the name).
+    fixed : dict, optional
+        Parameters set for every configuration, name -> value.
+    throttle_range, coarse_step, tolerance
+        Search settings (see ``sweeper.search.find_critical_throttles``).
+    detail_maneuver : str or Plan, optional
+        Maneuver of the thesis-style detail plots (default: lane_change if swept,
+        else the first maneuver); the configuration is the one nearest the thesis
+        vehicle (CG 10 in above the axle, k = 10 lbf/in).
+    """
+    started = time.perf_counter()
+    folder = output_folder(out_dir)
+    grid = {CG: tuple(cg_heights_in), STIFFNESS: tuple(stiffnesses_lbf_per_in), **(sweeps or {})}
+    configurations = grid_configurations(maneuvers, grid, fixed)
+
+    result = find_critical_throttles(configurations, EVENTS, throttle_range, coarse_step, tolerance,
+                                     n_threads=n_threads)
+    searched = time.perf_counter()
+
+    files = [folder / "envelope.parquet", folder / "probes.parquet"]
+    result.envelope.to_parquet(files[0], index=False)
+    result.probes.to_parquet(files[1], index=False)
+
+    extra_axes = [name for name in grid if name not in (CG, STIFFNESS)]
+    for suffix, part in _facets(result.envelope, extra_axes):
+        files.append(critical_speed_vs_parameter(part, folder / "figures" / f"critical_speed_vs_cg{suffix}.png"))
+        for maneuver in dict.fromkeys(part["maneuver"]):
+            files.append(critical_speed_heatmap(part, maneuver, folder / "figures" / f"heatmap_{maneuver}{suffix}.png"))
+
+    labels = [maneuver_label(m) for m in maneuvers]
+    if detail_maneuver is None:
+        detail_maneuver = maneuvers[labels.index("lane_change")] if "lane_change" in labels else maneuvers[0]
+    detail = _detail_runs(result.envelope, configurations, maneuver_label(detail_maneuver))
+    if detail:
+        histories = trajectories([run["rollout"] for run in detail["runs"]], every=DETAIL_EVERY)
+        names = [run["label"] for run in detail["runs"]]
+        title = detail["title"]
+        files.append(path_plot(histories, names, folder / "figures" / "detail_path.png", title))
+        files.append(throttle_and_wheel_speeds(histories, names,
+                                               folder / "figures" / "detail_throttle_wheels.png", title))
+        files.append(tire_normal_forces(histories, names, folder / "figures" / "detail_tire_forces.png", title))
+    finished = time.perf_counter()
+
+    timings = {"search_s": searched - started, "outputs_s": finished - searched, "total_s": finished - started}
+    study = EnvelopeStudy(result.envelope, result.probes, files, timings, result.rounds, detail=detail)
+    study.summary = summary_text(study, grid, fixed, throttle_range, tolerance)
+    summary_path = folder / "summary.md"
+    summary_path.write_text(study.summary + "\n\n" + critical_speed_tables(result.envelope) + "\n")
+    study.files.append(summary_path)
+    print(study.summary, file=out)
+    return study
+
+
+def _facets(envelope, axes):
+    if not axes:
+        yield "", envelope
+        return
+    for values, part in envelope.groupby(axes, sort=True):
+        values = values if isinstance(values, tuple) else (values,)
+        yield "_" + "_".join(f"{name}={value:g}" for name, value in zip(axes, values)), part
+
+
+def _detail_runs(envelope, configurations, maneuver):
+    """Rollouts of the configuration nearest the thesis vehicle, around its thresholds."""
+    part = envelope[(envelope["maneuver"] == maneuver) & (envelope["event"] == "liftoff")
+                    & (envelope["outcome"] == "found")]
+    if part.empty:
+        return {}
+    distance = (np.abs(part[CG] - THESIS_CG_HEIGHT_ABOVE_AXLE_IN)
+                + np.abs(part[STIFFNESS] - THESIS_TIRE_STIFFNESS_LBF_PER_IN))
+    lift = part.loc[distance.idxmin()]
+    configuration = configurations[int(lift["configuration_id"])]
+    over = envelope[(envelope["configuration_id"] == lift["configuration_id"])
+                    & (envelope["event"] == "overturn")]
+    rpm_per_throttle = float(lift["critical_commanded_axle_speed_rpm"] / lift["critical_throttle"])
+    runs = []
+
+    def add(throttle, label):
+        runs.append({"label": f"{label}: {throttle * rpm_per_throttle:.1f} rpm (throttle {throttle:.4f})",
+                     "rollout": Rollout(configuration.maneuver, float(throttle), configuration.overrides,
+                                        exit_at="overturn")})
+
+    add(float(lift["critical_throttle_low"]), "just below lift-off")
+    add(float(lift["critical_throttle_high"]), "just above lift-off")
+    if not over.empty and over.iloc[0]["outcome"] == "found":
+        add(float(over.iloc[0]["critical_throttle_high"]), "just above overturn")
+    title = (f"{maneuver}, CG {lift[CG]:g} in above axle, k = {lift[STIFFNESS]:g} lbf/in")
+    return {"configuration_id": int(lift["configuration_id"]), "title": title, "runs": runs}
+
+
+def critical_speed_tables(envelope):
+    """Markdown tables per maneuver and event: critical commanded axle speed (rpm), CG height x stiffness."""
+    lines = []
+    for (maneuver, event), part in envelope.groupby(["maneuver", "event"], sort=False):
+        if CG not in part or STIFFNESS not in part:
+            continue
+        table = part.pivot_table(index=CG, columns=STIFFNESS, values="critical_commanded_axle_speed_rpm",
+                                 aggfunc="first", dropna=False)
+        stiffnesses = list(table.columns)
+        lines.append(f"### {maneuver}: critical axle speed of {event} [rpm]; rows CG height above "
+                     f"axle [in], columns tire stiffness [lbf/in]; '-' none up to the search limit")
+        lines.append("")
+        lines.append("| CG [in] | " + " | ".join(f"k={k:g}" for k in stiffnesses) + " |")
+        lines.append("|---|" + "---|" * len(stiffnesses))
+        for cg, row in table.iterrows():
+            lines.append(f"| {cg:g} | " + " | ".join(format_rpm(row[k]) for k in stiffnesses) + " |")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def summary_text(study, grid, fixed, throttle_range, tolerance):
+    envelope = study.envelope
+    n_configs = envelope["configuration_id"].nunique()
+    axes = " x ".join(f"{len(values)} {name}" for name, values in grid.items())
+    counts = envelope.groupby(["event", "outcome"]).size()
+    lines = [
+        "# Rollover envelope",
+        "",
+        f"- configurations: {n_configs} ({envelope['maneuver'].nunique()} maneuvers x {axes})"
+        + (f", fixed {fixed}" if fixed else ""),
+        f"- search: peak throttle {throttle_range[0]:g} to {throttle_range[1]:g}, to +-{tolerance:g}; "
+        f"{len(study.probes)} rollouts in {study.rounds} batches",
+        "- outcomes: " + ", ".join(f"{event} {outcome} {n}" for (event, outcome), n in counts.items()),
+        f"- non-monotone searches: {int(envelope['non_monotone'].sum())}",
+        f"- wall time: search {study.timings_s['search_s']:.1f} s, tables and figures "
+        f"{study.timings_s['outputs_s']:.1f} s, total {study.timings_s['total_s']:.1f} s",
+    ]
+    near = _nearest_thesis_rows(envelope)
+    if not near.empty:
+        lines += ["", "Critical commanded axle speed [rpm] of the configuration nearest the thesis "
+                      "vehicle (CG 10 in above axle, k = 10 lbf/in):", ""]
+        lines.append("| maneuver | CG [in] | k [lbf/in] | lift-off | first tire | lateral accel [g] | overturn |")
+        lines.append("|---|---|---|---|---|---|---|")
+        for maneuver, part in near.groupby("maneuver", sort=False):
+            lift = part[part["event"] == "liftoff"].iloc[0]
+            over = part[part["event"] == "overturn"]
+            over_rpm = format_rpm(over.iloc[0]["critical_commanded_axle_speed_rpm"]) if not over.empty else "-"
+            accel = lift["lateral_accel_at_liftoff_g"]
+            lines.append(f"| {maneuver} | {lift[CG]:g} | {lift[STIFFNESS]:g} | "
+                         f"{format_rpm(lift['critical_commanded_axle_speed_rpm'])} | "
+                         f"{lift['first_liftoff_tire'] or '-'} | "
+                         f"{'-' if pd.isna(accel) else f'{float(accel):.3f}'} | {over_rpm} |")
+    lines += ["", "files: " + ", ".join(str(p.name) for p in study.files if p.suffix == ".parquet")
+              + f", figures/ ({sum(p.suffix == '.png' for p in study.files)} PNG), summary.md"]
+    return "\n".join(lines)
+
+
+def _nearest_thesis_rows(envelope):
+    if CG not in envelope or STIFFNESS not in envelope:
+        return envelope.iloc[0:0]
+    distance = (np.abs(envelope[CG] - THESIS_CG_HEIGHT_ABOVE_AXLE_IN)
+                + np.abs(envelope[STIFFNESS] - THESIS_TIRE_STIFFNESS_LBF_PER_IN))
+    best = envelope.assign(_d=distance).sort_values("_d").groupby("maneuver", sort=False).head(1)
+    ids = set(best["configuration_id"])
+    return envelope[envelope["configuration_id"].isin(ids)]
+
+
+def build_parser():
+    parser = argparse.ArgumentParser(
+        prog="python -m studies.rollover_envelope",
+        description="Rollover envelope of the thesis's six-wheel skid-steer vehicle: for every "
+                    "maneuver x CG height x tire stiffness, the smallest peak throttle (and commanded "
+                    "axle speed = throttle x 500 rpm) at which a tire lifts off and at which the "
+                    "vehicle overturns, to +-0.001 throttle. Writes envelope.parquet, probes.parquet, "
+                    "figures/*.png and summary.md into --out. The default grid (3 maneuvers x 11 CG heights x 7 "
+                    "stiffnesses = 231 configurations, about 5300 early-exiting rollouts) takes 10-20 s on "
+                    "2 cores with the kernels compiled. Units: inch, lbm, lbf, second.",
+        epilog="examples:\n"
+               "  python -m studies.rollover_envelope --out results/envelope\n"
+               "  python -m studies.rollover_envelope --out /tmp/quick --quick\n"
+               "  python -m studies.rollover_envelope --out results/ramp --set ground_slope_deg=2 \\\n"
+               "      --maneuvers jturn,jturn_mirrored --sweep tire_damping_lbf_s_per_in=0.3,1\n"
+               "  python -m studies.rollover_envelope --out results/mine --maneuvers my_plan.toml\n",
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--out", required=True, metavar="DIR", help="output folder (created if missing)")
+    parser.add_argument("--quick", action="store_true",
+                        help=f"small grid for CI: CG {','.join(f'{v:g}' for v in QUICK_CG_HEIGHTS_IN)} in x k "
+                             f"{','.join(f'{v:g}' for v in QUICK_STIFFNESSES_LBF_PER_IN)} lbf/in "
+                             f"(unless given explicitly)")
+    parser.add_argument("--maneuvers", default=",".join(DEFAULT_MANEUVERS), metavar="LIST",
+                        help="comma list of plan names (e.g. jturn, lane_change, circle, straight, "
+                             "accelerating_straight, sturn_long, any with _mirrored) or .toml/.csv "
+                             f"plan files (default: {','.join(DEFAULT_MANEUVERS)})")
+    parser.add_argument("--cg-heights", type=parse_values, metavar="VALUES",
+                        help="CG heights above the axle [in], 'start:stop:step' or a comma list "
+                             "(default: 0:20:2)")
+    parser.add_argument("--stiffnesses", type=parse_values, metavar="VALUES",
+                        help="tire stiffnesses [lbf/in] (default: 5,7.5,10,15,20,30,40)")
+    parser.add_argument("--sweep", action="append", default=[], metavar="NAME=VALUES",
+                        help="sweep another parameter too (repeatable), e.g. ground_slope_deg=0,2")
+    parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                        help="set a parameter for every configuration (repeatable)")
+    parser.add_argument("--throttle-range", nargs=2, type=float, default=DEFAULT_THROTTLE_RANGE,
+                        metavar=("LOW", "HIGH"), help="peak throttles searched (default: 0.2 1.5)")
+    parser.add_argument("--coarse-step", type=float, default=DEFAULT_COARSE_STEP, metavar="X",
+                        help="spacing of the coarse scan (default: 0.1)")
+    parser.add_argument("--tolerance", type=float, default=DEFAULT_TOLERANCE, metavar="X",
+                        help="half-width of the final bracket in throttle (default: 0.001 = 0.5 rpm)")
+    parser.add_argument("--detail-maneuver", metavar="NAME",
+                        help="maneuver of the thesis-style detail plots (default: lane_change)")
+    parser.add_argument("--threads", type=int, metavar="N", help="Numba threads (default: all)")
+    return parser
+
+
+def main(argv=None):
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        maneuvers = [resolve_maneuver(m.strip()) for m in args.maneuvers.split(",") if m.strip()]
+        sweeps = {}
+        for item in args.sweep:
+            name, values = parse_assignment(item, "--sweep")
+            sweeps[name] = parse_values(values)
+        fixed = {}
+        for item in args.set:
+            name, value = parse_assignment(item, "--set")
+            fixed[name] = parse_values(value)[0]
+        axes = sorted((set(sweeps) | set(fixed)) & {CG, STIFFNESS})
+        if axes:
+            raise ValueError(f"{', '.join(axes)} are grid axes: give them with --cg-heights / --stiffnesses")
+        clash = sorted(set(sweeps) & set(fixed))
+        if clash:
+            raise ValueError(f"parameters both swept and set: {', '.join(clash)}")
+        cg = args.cg_heights or (QUICK_CG_HEIGHTS_IN if args.quick else DEFAULT_CG_HEIGHTS_IN)
+        k = args.stiffnesses or (QUICK_STIFFNESSES_LBF_PER_IN if args.quick else DEFAULT_STIFFNESSES_LBF_PER_IN)
+        detail = resolve_maneuver(args.detail_maneuver) if args.detail_maneuver else None
+        run_study(args.out, maneuvers, cg, k, sweeps, fixed, tuple(args.throttle_range), args.coarse_step,
+                  args.tolerance, detail, args.threads)
+    except (ValueError, FileNotFoundError) as err:
+        print(f"rollover_envelope: error: {err}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

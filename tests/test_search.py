@@ -1,0 +1,176 @@
+"""Critical-throttle search: finds the model's thresholds, brackets odd cases, batches by round."""
+
+import numpy as np
+import pandas as pd
+import pyarrow.parquet as pq
+import pytest
+
+import sweeper.search as search
+from kernels import layout
+from sweeper import Rollout, simulate
+from sweeper.search import Configuration, bisection_rounds, coarse_throttles, find_critical_throttles
+
+TOL = 0.001
+
+
+def dense_first_event(maneuver, overrides, event, throttles):
+    """Smallest throttle of a dense scan showing the event, and whether the scan is monotone."""
+    frame = simulate([Rollout(maneuver, t, overrides, exit_at=event) for t in throttles])
+    column = "first_liftoff_time_s" if event == "liftoff" else "overturn_time_s"
+    seen = np.isfinite(frame[column].to_numpy())
+    first = int(np.argmax(seen))
+    return throttles[first], bool(seen[first:].all() and not seen[:first].any())
+
+
+@pytest.fixture(scope="module")
+def thesis_jturn_search():
+    return find_critical_throttles([Configuration("jturn"), Configuration("lane_change")])
+
+
+@pytest.mark.parametrize("maneuver, event, window", [
+    ("jturn", "liftoff", (0.86, 0.90)),
+    ("lane_change", "overturn", (0.97, 1.01)),
+])
+def test_search_matches_a_dense_scan(thesis_jturn_search, maneuver, event, window):
+    # a 0.0005-spaced scan around the threshold (cheap: it is one batch) is the reference
+    throttles = np.round(np.arange(window[0], window[1] + 1e-9, 0.0005), 6)
+    dense, monotone = dense_first_event(maneuver, {}, event, throttles)
+    assert monotone
+    row = thesis_jturn_search.envelope.query("maneuver == @maneuver and event == @event").iloc[0]
+    assert row["outcome"] == "found" and not row["non_monotone"]
+    # the threshold lies in (low, high]: the dense scan's first event is at most 0.0005 above it
+    assert row["critical_throttle_low"] < dense <= row["critical_throttle_high"] + 0.0005
+    assert abs(row["critical_throttle"] - dense) <= TOL + 0.0005
+    assert row["critical_throttle_tolerance"] <= TOL
+    assert row["critical_commanded_axle_speed_rpm"] == pytest.approx(500.0 * row["critical_throttle"])
+
+
+def test_envelope_columns_are_the_configuration_then_the_documented_ones(thesis_jturn_search):
+    columns = list(thesis_jturn_search.envelope.columns)
+    assert columns == ["configuration_id", "maneuver", *search.envelope_columns()]
+    assert len(thesis_jturn_search.envelope) == 4  # 2 configurations x 2 events
+
+
+def test_lowest_event_probe_supplies_the_liftoff_quantities(thesis_jturn_search):
+    row = thesis_jturn_search.envelope.query("maneuver == 'jturn' and event == 'liftoff'").iloc[0]
+    again = simulate(Rollout("jturn", float(row["critical_throttle_high"]), exit_at="liftoff")).iloc[0]
+    assert row["first_liftoff_tire"] == again["first_liftoff_tire"] == "RA"
+    for name in ("first_liftoff_time_s", "forward_speed_at_liftoff_ips", "left_wheel_speed_at_liftoff_rpm",
+                 "right_wheel_speed_at_liftoff_rpm", "lateral_accel_at_liftoff_g"):
+        assert row[name] == again[name]
+    assert row["event_time_s"] == row["first_liftoff_time_s"]
+
+
+def test_one_batch_per_round_and_early_exit(monkeypatch):
+    batches = []
+    real = search.run_packed
+
+    def counting(packed, *args, **kwargs):
+        batches.append(packed)
+        return real(packed, *args, **kwargs)
+
+    monkeypatch.setattr(search, "run_packed", counting)
+    configurations = [Configuration("jturn"), Configuration("jturn", {"tire_stiffness_lbf_per_in": 20.0})]
+    result = find_critical_throttles(configurations)
+    grid = coarse_throttles()
+    assert len(batches) == result.rounds == 1 + bisection_rounds(grid[1] - grid[0], TOL)
+    # the coarse scan runs each configuration once per scan throttle, stopping at the overturn
+    assert len(batches[0]) == len(configurations) * grid.size
+    assert (batches[0].exit_mode == layout.EXIT_MODES.index("overturn")).all()
+    # every bisection round probes every search at once, each stopping at its own event
+    n_found = int((result.envelope["outcome"] == "found").sum())
+    assert all(len(b) == n_found for b in batches[1:])
+    probes = result.probes[result.probes["round"] > 0]
+    assert set(probes["exit_at"]) == {"liftoff", "overturn"}
+    stopped = probes[probes["liftoff_seen"] & (probes["exit_at"] == "liftoff")]
+    assert (stopped["simulated_time_s"] < 6.0).all() and len(stopped) > 0
+    assert stopped["overturn_seen"].isna().all()  # stopped at lift-off: unknown, not False
+
+
+def test_no_event_in_range_is_a_null_not_a_number(tmp_path):
+    result = find_critical_throttles([Configuration("straight")], throttle_range=(0.2, 0.6), coarse_step=0.2)
+    assert set(result.envelope["outcome"]) == {"no_event"}
+    assert result.envelope["critical_throttle"].isna().all()
+    assert result.envelope["critical_commanded_axle_speed_rpm"].isna().all()
+    assert (result.envelope["critical_throttle_low"] == 0.6).all()
+    path = tmp_path / "envelope.parquet"
+    result.envelope.to_parquet(path)
+    table = pq.read_table(path)
+    assert table.column("critical_throttle").null_count == len(result.envelope)
+    assert table.column("first_liftoff_tire").null_count == len(result.envelope)
+
+
+def test_event_at_the_bottom_of_the_range_is_below_range():
+    result = find_critical_throttles([Configuration("jturn")], events=("liftoff",), throttle_range=(0.95, 1.2))
+    row = result.envelope.iloc[0]
+    assert row["outcome"] == "below_range"
+    assert pd.isna(row["critical_throttle"]) and row["critical_throttle_high"] == 0.95
+    assert result.rounds == 1
+
+
+def fake_runner(event_between):
+    """A stand-in for run_packed: a rollout lifts off (and overturns) iff its peak is in a window."""
+    low, high = event_between
+
+    def run(packed, dt_s, overturn_roll_deg, n_threads=None):
+        out = np.full((len(packed), layout.N_RESULTS), np.nan)
+        event = (packed.peak >= low) & (packed.peak <= high)
+        col = layout.RESULT_INDEX
+        out[:, col["status_code"]] = np.where(event, layout.STATUS_OVERTURNED, layout.STATUS_FINISHED)
+        out[:, col["steps_taken"]] = np.where(event, 1000, 6001)
+        out[:, col["first_liftoff_time_s"]] = np.where(event, 1.0, np.nan)
+        out[:, col["first_liftoff_tire_index"]] = np.where(event, 5, np.nan)
+        out[:, col["liftoff_time_RA_s"]] = np.where(event, 1.0, np.nan)
+        out[:, col["overturn_time_s"]] = np.where(event, 1.5, np.nan)
+        return out
+
+    return run
+
+
+def test_bisection_converges_to_a_threshold_within_tolerance(monkeypatch):
+    monkeypatch.setattr(search, "run_packed", fake_runner((0.61234, 9.0)))
+    row = find_critical_throttles([Configuration("jturn")], events=("liftoff",)).envelope.iloc[0]
+    assert row["outcome"] == "found" and not row["non_monotone"]
+    assert row["critical_throttle_low"] < 0.61234 <= row["critical_throttle_high"]
+    assert abs(row["critical_throttle"] - 0.61234) <= TOL
+
+
+def test_non_monotone_is_flagged_and_reports_the_first_transition(monkeypatch):
+    # lift-off at 0.5..0.8 only: the coarse scan sees it at 0.5, 0.6, 0.7, 0.8 and not above
+    monkeypatch.setattr(search, "run_packed", fake_runner((0.4567, 0.8)))
+    envelope = find_critical_throttles([Configuration("jturn")]).envelope
+    for _, row in envelope.iterrows():
+        assert row["outcome"] == "found" and row["non_monotone"]
+        assert abs(row["critical_throttle"] - 0.4567) <= TOL
+
+
+def test_mirrored_maneuver_has_the_same_threshold():
+    envelope = find_critical_throttles([Configuration("jturn"), Configuration("jturn_mirrored")],
+                                       events=("liftoff",)).envelope
+    plain, mirrored = envelope.iloc[0], envelope.iloc[1]
+    assert plain["critical_throttle"] == mirrored["critical_throttle"]
+    assert (plain["first_liftoff_tire"], mirrored["first_liftoff_tire"]) == ("RA", "LA")
+
+
+def test_bisection_rounds_meet_the_tolerance():
+    assert bisection_rounds(0.1, 0.001) == 6  # 0.1 / 2**6 / 2 = 0.00078 <= 0.001 < 0.1 / 2**5 / 2
+    assert bisection_rounds(0.002, 0.001) == 0
+    np.testing.assert_allclose(coarse_throttles((0.2, 1.5), 0.1), np.linspace(0.2, 1.5, 14))
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"events": ("wheelie",)}, "events must be"),
+    ({"throttle_range": (1.0, 0.5)}, "throttle_range"),
+    ({"tolerance": 0.2}, "tolerance"),
+    ({"coarse_step": 0.0}, "coarse_step"),
+])
+def test_bad_settings_are_rejected(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        find_critical_throttles([Configuration("jturn")], **kwargs)
+
+
+def test_bad_configuration_is_named():
+    with pytest.raises(ValueError, match=r"configuration 1"):
+        find_critical_throttles([Configuration("jturn"), Configuration("jturn", {"tire_stiffness_lbf_per_in": -1})])
+    with pytest.raises(ValueError, match=r"unknown maneuver 'nope'.*configuration 0"):
+        find_critical_throttles([Configuration("nope")])

@@ -1,0 +1,144 @@
+"""The studies run end to end on small grids and write readable tables and figures."""
+
+import dataclasses
+
+import numpy as np
+import pandas as pd
+import pytest
+from matplotlib.image import imread
+
+from sweeper import Rollout, simulate
+from studies import rollover_envelope, steady_circle_ssf, thesis_validation
+
+SMALL_GRID = ["--cg-heights", "8,14", "--stiffnesses", "10"]
+
+
+@pytest.fixture(scope="module")
+def envelope_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("envelope")
+    code = rollover_envelope.main(["--out", str(out), "--quick", *SMALL_GRID])
+    return code, out
+
+
+def test_envelope_study_writes_readable_parquet(envelope_run):
+    code, out = envelope_run
+    assert code == 0
+    envelope = pd.read_parquet(out / "envelope.parquet")
+    probes = pd.read_parquet(out / "probes.parquet")
+    # 3 maneuvers x 2 CG heights x 1 stiffness, two events each
+    assert len(envelope) == 12
+    assert set(envelope["maneuver"]) == {"jturn", "lane_change", "circle"}
+    assert set(envelope["event"]) == {"liftoff", "overturn"}
+    for name in ("cg_height_above_axle_in", "tire_stiffness_lbf_per_in", "critical_throttle",
+                 "critical_commanded_axle_speed_rpm", "left_wheel_speed_at_liftoff_rpm",
+                 "right_wheel_speed_at_liftoff_rpm", "forward_speed_at_liftoff_ips",
+                 "lateral_accel_at_liftoff_g", "first_liftoff_tire", "outcome", "non_monotone"):
+        assert name in envelope.columns
+    found = envelope[envelope["outcome"] == "found"]
+    assert len(found) > 0 and found["critical_throttle"].notna().all()
+    assert envelope.loc[envelope["outcome"] != "found", "critical_throttle"].isna().all()
+    # the coarse scan (14 throttles per configuration) then one probe per open search a round
+    assert int((probes["round"] == 0).sum()) == 6 * 14
+    assert set(probes["exit_at"]) <= {"liftoff", "overturn"}
+    assert {"peak_throttle", "status", "first_liftoff_time_s", "liftoff_seen"} <= set(probes.columns)
+
+
+def test_envelope_study_writes_the_figures(envelope_run):
+    _, out = envelope_run
+    names = {"critical_speed_vs_cg.png", "heatmap_jturn.png", "heatmap_lane_change.png", "heatmap_circle.png",
+             "detail_path.png", "detail_throttle_wheels.png", "detail_tire_forces.png"}
+    assert names <= {p.name for p in (out / "figures").iterdir()}
+    for name in names:
+        image = imread(out / "figures" / name)
+        assert image.ndim == 3 and image.shape[0] > 200 and image.shape[1] > 200
+        assert image[..., :3].std() > 0.01  # not a blank canvas
+    summary = (out / "summary.md").read_text()
+    assert "wall time" in summary and "lane_change" in summary
+
+
+def test_envelope_study_help_and_bad_input(capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        rollover_envelope.main(["--help"])
+    assert exit_info.value.code == 0
+    assert "--quick" in capsys.readouterr().out
+    assert rollover_envelope.main(["--out", "unused", "--maneuvers", "figure_eight"]) == 2
+    assert "unknown maneuver 'figure_eight'" in capsys.readouterr().err
+    assert rollover_envelope.main(["--out", "unused", "--sweep", "wheel_color=1,2"]) == 2
+    assert "unknown parameter 'wheel_color'" in capsys.readouterr().err
+
+
+def test_envelope_study_takes_a_user_plan_and_extra_sweeps(tmp_path):
+    plan = tmp_path / "swerve.toml"
+    plan.write_text('times_s = [0.0, 1.0, 3.0, 4.0]\nleft = [0, 1, 1, 1]\nright = [0, 1, 1, 0]\n')
+    study = rollover_envelope.run_study(
+        tmp_path / "out", [rollover_envelope.resolve_maneuver(str(plan))], (12.0,), (10.0,),
+        sweeps={"tire_damping_lbf_s_per_in": (0.3, 1.0)}, throttle_range=(0.4, 1.2), out=open("/dev/null", "w"))
+    assert set(study.envelope["maneuver"]) == {"swerve"}
+    assert set(study.envelope["tire_damping_lbf_s_per_in"]) == {0.3, 1.0}
+    assert (tmp_path / "out" / "figures" / "critical_speed_vs_cg_tire_damping_lbf_s_per_in=0.3.png").is_file()
+
+
+@pytest.fixture(scope="module")
+def validation_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("validation")
+    table = thesis_validation.run_validation(out, out=open("/dev/null", "w"))
+    return table, out
+
+
+def test_validation_writes_markdown_and_csv(validation_run):
+    table, out = validation_run
+    csv = pd.read_csv(out / "thesis_validation.csv")
+    assert len(csv) == len(table) == 13
+    assert set(csv.columns) >= {"statement", "thesis_value", "our_value", "agree", "why_not"}
+    markdown = (out / "thesis_validation.md").read_text()
+    assert markdown.count("\n| ") == len(table) + 1  # header and one line per statement
+    # every disagreement says why, no agreement does
+    assert (table.loc[~table["agree"], "why_not"].str.len() > 20).all()
+    assert (table.loc[table["agree"], "why_not"] == "").all()
+
+
+def test_validation_numbers_come_from_the_model(validation_run):
+    table, _ = validation_run
+    straight = simulate(Rollout("straight", 0.87)).iloc[0]
+    distance = straight["final_x_in"] - (-10.125)
+    row = table[table["source"] == "5.4.1.1"].iloc[0]
+    assert row["our_value"].startswith(f"{distance:.1f} in")
+    # change what the model said and the table follows: nothing is typed in
+    evidence = thesis_validation.gather_evidence()
+    runs = dict(evidence.runs)
+    runs["lane_510"] = runs["lane_510"].copy()
+    runs["lane_510"]["status"] = "finished"
+    runs["straight"] = runs["straight"].copy()
+    runs["straight"]["final_x_in"] = 901.0 - 10.125
+    altered = thesis_validation.validation_table(dataclasses.replace(evidence, runs=runs))
+    assert not altered[altered["thesis_value"] == "510 rpm: overturns"]["agree"].iloc[0]
+    assert altered[altered["source"] == "5.4.1.1"]["agree"].iloc[0]
+    assert altered[altered["source"] == "5.4.1.1"]["our_value"].iloc[0].startswith("901.0 in")
+
+
+def test_validation_reports_what_the_model_does_at_the_listing_comments(validation_run):
+    table, _ = validation_run
+    rows = table[table["source"] == "sixwh_throttle.m"]
+    assert len(rows) == 4
+    k20 = rows[rows["statement"].str.contains("k=20")].iloc[0]
+    expected = simulate(Rollout("jturn", 1.0, {"tire_stiffness_lbf_per_in": 20.0})).iloc[0]
+    lifted = "/".join(t for t in ("LF", "LM", "LA", "RF", "RM", "RA")
+                      if np.isfinite(expected[f"liftoff_time_{t}_s"]))
+    assert lifted in k20["our_value"]
+    assert k20["agree"] == (expected["status"] == "lifted" and lifted == "RM/RA")
+
+
+def test_ssf_study_compares_liftoff_with_the_static_factor(tmp_path):
+    table, note = steady_circle_ssf.run_study(tmp_path, (4.0, 16.0), (40.0,), out=open("/dev/null", "w"))
+    assert set(table["series"]) == {steady_circle_ssf.STEADY_SERIES, steady_circle_ssf.CIRCLE_SERIES}
+    h = table["cg_height_above_axle_in"] + 4.0 - 60.0 / (6 * table["tire_stiffness_lbf_per_in"])
+    np.testing.assert_allclose(table["static_stability_factor"], 16.0 / (2 * h))
+    lifted = table[table["lifted"]]
+    assert len(lifted) > 0
+    # the rigid-body factor is an upper bound here: compliance and load transfer only lower it
+    assert (lifted["lateral_accel_at_liftoff_g"] < lifted["static_stability_factor"]).all()
+    assert "SSF" in note and "compliance" in note
+    written = pd.read_parquet(tmp_path / "ssf.parquet")
+    assert len(written) == len(table)
+    assert imread(tmp_path / "figures" / "ssf_lateral_accel.png").shape[0] > 200
+    assert note in (tmp_path / "ssf_summary.md").read_text()
