@@ -31,7 +31,7 @@ from .tire import rolling_direction, tire_contact
 from .trig import sin_cos
 
 
-@njit(inline="always", error_model="numpy")
+@njit(inline="always", error_model="numpy", fastmath={"contract"})
 def _kinematics(W, l):
     """Attitude matrix, its derivative, Euler rates, wheel spins and the design point."""
     roll, pitch, yaw = W[(Y + 3) * LANES + l], W[(Y + 4) * LANES + l], W[(Y + 5) * LANES + l]
@@ -134,7 +134,7 @@ def _kinematics(W, l):
     W[(KIN_RDD + 2) * LANES + l] = W[(Y + 10) * LANES + l] - (d31 * sgx + d32 * sgy + d33 * sgz)
 
 
-@njit(inline="always", error_model="numpy")
+@njit(inline="always", error_model="numpy", fastmath={"contract"})
 def _tire_on_chassis(W, l, tire):
     """Force of one tire and its moments about G and about its hub, into the tire's rows."""
     a11, a12, a13 = W[(KIN_A + 0) * LANES + l], W[(KIN_A + 1) * LANES + l], W[(KIN_A + 2) * LANES + l]
@@ -179,7 +179,7 @@ def _tire_on_chassis(W, l, tire):
     W[(K_CONTACT + tire) * LANES + l] = 1.0 if in_contact else 0.0
 
 
-@njit(inline="always", error_model="numpy")
+@njit(inline="always", error_model="numpy", fastmath={"contract"})
 def _tire_sum(W, l, k, first, last):
     """Sum of component k of the tire rows over tires first..last, in the listing's order."""
     total = W[(TIRE_OUT + TIRE_OUT_STRIDE * first + k) * LANES + l]
@@ -188,7 +188,7 @@ def _tire_sum(W, l, k, first, last):
     return total
 
 
-@njit(inline="always", error_model="numpy")
+@njit(inline="always", error_model="numpy", fastmath={"contract"})
 def _assemble(W, l):
     """Sums of tire forces and moments, motors, accelerations: rows YD and K_*."""
     fsx = _tire_sum(W, l, 0, 0, 5)
@@ -260,7 +260,7 @@ def _assemble(W, l):
     W[K_FWD_SPEED * LANES + l] = cpsi * xd + spsi * yd
 
 
-@njit(error_model="numpy")
+@njit(error_model="numpy", fastmath={"contract"})
 def derivative_block(W):
     """State derivative of every lane of a block at its lane's clock (row C_T, s), into rows YD.
 

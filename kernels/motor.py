@@ -3,7 +3,7 @@
 from numba import njit
 
 
-@njit(inline="always", error_model="numpy")
+@njit(inline="always", error_model="numpy", fastmath={"contract"})
 def motor_torque(stall_torque_in_lbf, throttle, wheel_speed_rps, inv_no_load_speed_s):
     """Motor torque on a wheel triplet, in*lbf: T_max (throttle - omega / omega_max).
 

@@ -33,13 +33,13 @@ _RAD_S_TO_RPM = 60.0 / (2.0 * math.pi)
 _RAD_TO_DEG = 180.0 / math.pi
 
 
-@njit(error_model="numpy")
+@njit(error_model="numpy", fastmath={"contract"})
 def steps_for(t_end_s, dt_s):
     """Number of Euler steps over 0:dt:t_end (the listing's time vector), as Octave counts it."""
     return int(math.floor(t_end_s / dt_s * (1.0 + 4.0 * 2.220446049250313e-16))) + 1
 
 
-@njit(error_model="numpy")
+@njit(error_model="numpy", fastmath={"contract"})
 def _init_lane(W, l, v, segment, params, plan_times_s, plan_left, plan_right, plan_rows, peak,
                exit_mode, dt_s, overturn_roll_deg, active):
     """Put vehicle v in lane l: parameters, derived constants, initial state, empty summary."""
@@ -87,7 +87,7 @@ def _init_lane(W, l, v, segment, params, plan_times_s, plan_left, plan_right, pl
 # because an inner loop would keep LLVM from vectorizing the lane loop.
 
 
-@njit(inline="always", error_model="numpy")
+@njit(inline="always", error_model="numpy", fastmath={"contract"})
 def _tire_events(W, l, j, t, active):
     """Lift-off time and minimum normal force of tire j; True if it is off the ground."""
     off_ground = W[(K_CONTACT + j) * LANES + l] == 0.0
@@ -99,7 +99,7 @@ def _tire_events(W, l, j, t, active):
     return off_ground
 
 
-@njit(inline="always", error_model="numpy")
+@njit(inline="always", error_model="numpy", fastmath={"contract"})
 def _record_events(W, l, t, active):
     """Update lane l's event summaries from the state at t (s) and its derivative."""
     off0 = _tire_events(W, l, 0, t, active)
@@ -143,7 +143,7 @@ def _record_events(W, l, t, active):
                                    else overturn_t)
 
 
-@njit(inline="always", error_model="numpy")
+@njit(inline="always", error_model="numpy", fastmath={"contract"})
 def _update_lane(W, l, dt_s):
     """Events at the lane's clock, the Euler update y += yd*dt, the clock, the stopping rules."""
     active = W[C_ACTIVE * LANES + l] != 0.0
@@ -231,14 +231,14 @@ def _update_lane(W, l, dt_s):
     W[C_ACTIVE * LANES + l] = 0.0 if stop else was_active
 
 
-@njit(error_model="numpy")
+@njit(error_model="numpy", fastmath={"contract"})
 def update_block(W, dt_s):
     """Events and the Euler step dt_s (s) of every lane of a block."""
     for l in range(LANES):
         _update_lane(W, l, dt_s)
 
 
-@njit(error_model="numpy")
+@njit(error_model="numpy", fastmath={"contract"})
 def _finish_lane(W, l, out_row):
     """Classify lane l's run and copy its summary into out_row (layout.RESULT_NAMES)."""
     status = W[R_STATUS * LANES + l]
@@ -257,7 +257,7 @@ def _finish_lane(W, l, out_row):
         out_row[r] = W[(R_FIRST + r) * LANES + l]
 
 
-@njit(error_model="numpy")
+@njit(error_model="numpy", fastmath={"contract"})
 def _run_chunk(first, stop, params, plan_times_s, plan_left, plan_right, plan_rows, peak,
                exit_mode, dt_s, overturn_roll_deg, out):
     """Simulate vehicles first..stop-1 through one lane block, refilling lanes as they stop."""
@@ -292,7 +292,7 @@ def _run_chunk(first, stop, params, plan_times_s, plan_left, plan_right, plan_ro
             running = running or vehicles[l] >= 0
 
 
-@njit(parallel=True, error_model="numpy", cache=True)
+@njit(parallel=True, error_model="numpy", fastmath={"contract"}, cache=True)
 def run_batch(params, plan_times_s, plan_left, plan_right, plan_rows, peak, exit_mode, dt_s,
               overturn_roll_deg, out, n_chunks=16):
     """Simulate a batch of vehicles and write one summary row per vehicle into out.
@@ -333,7 +333,7 @@ def run_batch(params, plan_times_s, plan_left, plan_right, plan_rows, peak, exit
                        peak, exit_mode, dt_s, overturn_roll_deg, out)
 
 
-@njit(error_model="numpy", cache=True)
+@njit(error_model="numpy", fastmath={"contract"}, cache=True)
 def run_trajectories(params, plan_times_s, plan_left, plan_right, plan_rows, peak, exit_mode,
                      dt_s, overturn_roll_deg, record_every, out, traj, traj_rows):
     """As ``run_batch``, and also record every ``record_every``-th step of each vehicle.
@@ -379,7 +379,7 @@ def run_trajectories(params, plan_times_s, plan_left, plan_right, plan_rows, pea
                 running = running or vehicles[l] >= 0
 
 
-@njit(inline="always", error_model="numpy")
+@njit(inline="always", error_model="numpy", fastmath={"contract"})
 def _record_row(W, l, t, row_out):
     row_out[0] = t
     for i in range(N_STATES):

@@ -11,7 +11,7 @@ from numba import njit
 from .layout import C_T, LANES, S_SLOPE_L, S_SLOPE_R, S_T0, S_T1, S_Y0_L, S_Y0_R
 
 
-@njit(inline="always", error_model="numpy")
+@njit(inline="always", error_model="numpy", fastmath={"contract"})
 def load_segment(W, l, times_s, left, right, k, peak):
     """Make segment k (rows k, k+1 of the plan, values times peak) lane l's current one."""
     t0 = times_s[k]
@@ -26,7 +26,7 @@ def load_segment(W, l, times_s, left, right, k, peak):
     W[S_SLOPE_R * LANES + l] = (right[k + 1] * peak - y0_r) / (t1 - t0)
 
 
-@njit(inline="always", error_model="numpy")
+@njit(inline="always", error_model="numpy", fastmath={"contract"})
 def advance_segments(W, segment, vehicles, plan_times_s, plan_left, plan_right, plan_rows, peak):
     """Move every occupied lane (vehicle index >= 0) to the plan segment holding its clock."""
     for l in range(LANES):
@@ -42,7 +42,7 @@ def advance_segments(W, segment, vehicles, plan_times_s, plan_left, plan_right, 
             load_segment(W, l, plan_times_s[v], plan_left[v], plan_right[v], k, peak[v])
 
 
-@njit(inline="always", error_model="numpy")
+@njit(inline="always", error_model="numpy", fastmath={"contract"})
 def throttle_at(W, l, t):
     """Left and right throttle of lane l at time t (s), dimensionless."""
     dt_seg = t - W[S_T0 * LANES + l]

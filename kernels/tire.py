@@ -8,7 +8,7 @@ W_SPIN_MIN_RPS = 0.0001
 """Below this wheel angular speed (rad/s) the listing takes the rolling direction from the axle."""
 
 
-@njit(inline="always", error_model="numpy")
+@njit(inline="always", error_model="numpy", fastmath={"contract"})
 def rolling_direction(wx, wy, wz, axle_x, axle_y):
     """Direction of w x rho for the vertical rho = (0, 0, rho_z) of every tire on one side.
 
@@ -39,7 +39,7 @@ def rolling_direction(wx, wy, wz, axle_x, axle_y):
     return ex * inv_norm, ey * inv_norm, (norm if spinning else 0.0)
 
 
-@njit(inline="always", error_model="numpy")
+@njit(inline="always", error_model="numpy", fastmath={"contract"})
 def tire_contact(hub_x, hub_y, hub_z, hub_vx, hub_vy, hub_vz, roll_ux, roll_uy, spin,
                  radius, stiffness, damping, mu, mu_rr, inv_vsat_trac, inv_vsat_lat, inv_vsat_rr,
                  tan_slope):

@@ -33,7 +33,7 @@ _C5 = 2.08757232129817482790e-09
 _C6 = -1.13596475577881948265e-11
 
 
-@njit(inline="always", error_model="numpy")
+@njit(inline="always", error_model="numpy", fastmath={"contract"})
 def sin_cos(x):
     """Return (sin x, cos x) for x in radians."""
     k = math.floor(x * _INV_PIO2 + 0.5)

@@ -60,8 +60,9 @@ def main(args):
     return 0
 
 
-def print_summary(summary, out=sys.stdout):
-    """Print a summary row as aligned 'name  value' lines."""
+def print_summary(summary, out=None):
+    """Print a summary row as aligned 'name  value' lines (to stdout by default)."""
+    out = sys.stdout if out is None else out
     width = max(len(k) for k in summary)
     for name, value in summary.items():
         if isinstance(value, float):
