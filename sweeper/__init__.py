@@ -16,3 +16,15 @@ __all__ = [
     "pack", "parameter_names", "plan_named", "plan_names", "simulate", "thesis_defaults",
     "trajectories", "trajectory", "vehicle_parameters",
 ]
+
+# Sweeps at scale (issue 4): specs, canonical rollout tables, parallel runs, Parquet results.
+from .results import RESULT_COLUMNS  # noqa: E402
+from .spec import SweepSpec, read_spec, sweep_spec  # noqa: E402
+from .storage import load_results  # noqa: E402
+from .sweep import SweepReport, run_sweep, sweep, sweep_table  # noqa: E402
+from .table import rollout_table  # noqa: E402
+
+__all__ += [
+    "RESULT_COLUMNS", "SweepReport", "SweepSpec", "load_results", "read_spec", "rollout_table",
+    "run_sweep", "sweep", "sweep_spec", "sweep_table",
+]

@@ -3,9 +3,11 @@
 import argparse
 import sys
 
+from .commands import info as info_command
+from .commands import run as run_command
 from .commands import simulate as simulate_command
 
-COMMANDS = [simulate_command]
+COMMANDS = [simulate_command, run_command, info_command]
 
 
 def build_parser():
