@@ -258,17 +258,30 @@ def _finish_lane(W, l, out_row):
 
 
 @njit(error_model="numpy", fastmath={"contract"})
-def _run_chunk(first, stop, params, plan_times_s, plan_left, plan_right, plan_rows, peak,
+def aligned_work_array():
+    """A zeroed block work array whose data starts on a 64-byte boundary.
+
+    Numba aligns allocations to less than a 512-bit vector; a misaligned block splits
+    every vector load across cache lines and costs about a third more time per step.
+    """
+    buffer = np.zeros(BLOCK_SIZE + 8)
+    skip = (8 - (buffer.ctypes.data // 8) % 8) % 8
+    return buffer[skip: skip + BLOCK_SIZE]
+
+
+@njit(error_model="numpy", fastmath={"contract"})
+def _run_chunk(first, stop, stride, params, plan_times_s, plan_left, plan_right, plan_rows, peak,
                exit_mode, dt_s, overturn_roll_deg, out):
-    """Simulate vehicles first..stop-1 through one lane block, refilling lanes as they stop."""
-    W = np.empty(BLOCK_SIZE)
+    """Simulate vehicles first, first + stride, ... (< stop) through one lane block,
+    refilling lanes as they stop."""
+    W = aligned_work_array()
     segment = np.zeros(LANES, dtype=np.int64)
     vehicles = np.full(LANES, -1, dtype=np.int64)
     waiting = first
     for l in range(LANES):
         if waiting < stop:
             vehicles[l] = waiting
-            waiting += 1
+            waiting += stride
         _init_lane(W, l, vehicles[l] if vehicles[l] >= 0 else first, segment, params,
                    plan_times_s, plan_left, plan_right, plan_rows, peak, exit_mode, dt_s,
                    overturn_roll_deg, vehicles[l] >= 0)
@@ -285,7 +298,7 @@ def _run_chunk(first, stop, params, plan_times_s, plan_left, plan_right, plan_ro
                 vehicles[l] = -1
                 if waiting < stop:
                     vehicles[l] = waiting
-                    waiting += 1
+                    waiting += stride
                     _init_lane(W, l, vehicles[l], segment, params, plan_times_s, plan_left,
                                plan_right, plan_rows, peak, exit_mode, dt_s, overturn_roll_deg,
                                True)
@@ -317,20 +330,18 @@ def run_batch(params, plan_times_s, plan_left, plan_right, plan_rows, peak, exit
     out : (N, N_RESULTS) float64
         Receives the summaries, columns ``layout.RESULT_NAMES``.
     n_chunks : int
-        Contiguous chunks the batch is cut into and run in parallel, each through one
-        lane block (at most one chunk per 16 vehicles). Two or more per thread balance
-        the load; fewer, longer chunks waste less at each chunk's end. A vehicle's row
-        is the same whatever the chunking.
+        Chunks the batch is dealt into (vehicle v to chunk v mod n_chunks, so a sorted
+        batch spreads evenly) and run in parallel, each through one lane block; at most
+        one chunk per 16 vehicles. Two or more per thread balance the load; fewer,
+        longer chunks waste less at each chunk's end. A vehicle's row is the same
+        whatever the chunking.
     """
     n = params.shape[0]
     n_chunks = max(1, min((n + LANES - 1) // LANES, n_chunks))
-    per_chunk = (n + n_chunks - 1) // n_chunks
     for chunk in prange(n_chunks):
-        first = chunk * per_chunk
-        stop = min(n, first + per_chunk)
-        if first < stop:
-            _run_chunk(first, stop, params, plan_times_s, plan_left, plan_right, plan_rows,
-                       peak, exit_mode, dt_s, overturn_roll_deg, out)
+        # prange's index may be unsigned; int64 keeps the lane bookkeeping integral
+        _run_chunk(np.int64(chunk), np.int64(n), np.int64(n_chunks), params, plan_times_s, plan_left, plan_right, plan_rows,
+                   peak, exit_mode, dt_s, overturn_roll_deg, out)
 
 
 @njit(error_model="numpy", fastmath={"contract"}, cache=True)
@@ -344,7 +355,7 @@ def run_trajectories(params, plan_times_s, plan_left, plan_right, plan_rows, pea
     (``layout.TRAJ_NAMES``). ``traj_rows`` (N,) receives how many rows were written.
     """
     n = params.shape[0]
-    W = np.empty(BLOCK_SIZE)
+    W = aligned_work_array()
     segment = np.zeros(LANES, dtype=np.int64)
     vehicles = np.full(LANES, -1, dtype=np.int64)
     for first in range(0, n, LANES):
