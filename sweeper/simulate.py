@@ -70,9 +70,10 @@ def summary_frame(raw, packed, dt_s):
                           tires[np.nan_to_num(tire_index, nan=0).astype(np.int64)])
     n_max_rpm = packed.params[:, layout.PARAM_INDEX["motor_no_load_speed_rpm"]]
     frame = {
-        "status": status,
+        # text columns get pandas' string dtype whatever they hold: missing is NaN
+        "status": pd.array(status, dtype="str"),
         "simulated_time_s": col["steps_taken"] * dt_s,
-        "first_liftoff_tire": first_tire,
+        "first_liftoff_tire": pd.array(first_tire, dtype="str"),
         "commanded_axle_speed_rpm": packed.peak * n_max_rpm,
     }
     for name in SUMMARY_COLUMNS:

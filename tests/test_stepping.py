@@ -1,0 +1,79 @@
+"""Properties of the batch driver: chunking, lane refill, work-array alignment."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from kernels.layout import BLOCK_SIZE, N_RESULTS, RESULT_INDEX
+from kernels.stepping import aligned_work_array, run_batch
+from sweeper import Rollout, pack, simulate
+
+DT_S = 0.001
+
+
+def mixed_batch():
+    """Rollouts of different lengths and early exits, so lanes refill at different steps."""
+    rollouts = []
+    for i, peak in enumerate(np.linspace(0.7, 1.05, 37)):
+        maneuver = ("jturn", "lane_change", "straight")[i % 3]
+        exit_at = ("never", "liftoff", "overturn")[(i // 3) % 3]
+        rollouts.append(Rollout(maneuver, float(peak), {"tire_stiffness_lbf_per_in": 10 + i % 4 * 5},
+                                exit_at))
+    return pack(rollouts, DT_S)
+
+
+@pytest.fixture(scope="module")
+def mixed_results():
+    packed = mixed_batch()
+    by_chunks = {}
+    for n_chunks in (1, 2, 3, 16):
+        out = np.full((len(packed), N_RESULTS), np.nan)
+        run_batch(*packed.kernel_args(), DT_S, 90.0, out, n_chunks)
+        by_chunks[n_chunks] = out
+    return packed, by_chunks
+
+
+def test_rows_do_not_depend_on_the_number_of_chunks(mixed_results):
+    _, by_chunks = mixed_results
+    reference = by_chunks[1]
+    for n_chunks, out in by_chunks.items():
+        assert np.array_equal(out, reference, equal_nan=True), f"{n_chunks} chunks differ"
+
+
+def test_a_lane_refilled_after_an_early_exit_starts_from_scratch(mixed_results):
+    """Each vehicle, run alone, gives the row it got in a block whose lanes were refilled."""
+    packed, by_chunks = mixed_results
+    out = by_chunks[1]
+    for v in (0, 5, 17, 36):
+        alone = np.full((1, N_RESULTS), np.nan)
+        args = [a[v: v + 1] for a in packed.kernel_args()]
+        run_batch(*args, DT_S, 90.0, alone, 1)
+        assert np.array_equal(alone[0], out[v], equal_nan=True), f"vehicle {v}"
+
+
+def test_early_exits_end_at_their_event(mixed_results):
+    packed, by_chunks = mixed_results
+    out = by_chunks[3]
+    steps = out[:, RESULT_INDEX["steps_taken"]]
+    lift = out[:, RESULT_INDEX["first_liftoff_time_s"]]
+    stopped_at_lift = (packed.exit_mode == 1) & ~np.isnan(lift)
+    assert stopped_at_lift.any()
+    # the update at the lift-off step is applied, then the lane stops
+    np.testing.assert_array_equal(steps[stopped_at_lift], np.rint(lift[stopped_at_lift] / DT_S) + 1)
+
+
+def test_work_array_is_aligned_to_a_cache_line():
+    for _ in range(20):
+        work = aligned_work_array()
+        assert work.size == BLOCK_SIZE
+        assert work.ctypes.data % 64 == 0
+        assert not work.any()
+
+
+def test_status_and_first_tire_are_text_columns_with_nan_for_missing():
+    summary = simulate([Rollout("jturn", 0.5), Rollout("jturn", 0.95)])
+    assert summary["status"].tolist() == ["finished", "lifted"]
+    assert pd.isna(summary["first_liftoff_tire"].iloc[0])
+    assert summary["first_liftoff_tire"].iloc[1] == "RA"
+    alone = simulate([Rollout("jturn", 0.5)])
+    assert alone["first_liftoff_tire"].dtype == summary["first_liftoff_tire"].dtype
