@@ -60,6 +60,22 @@ def check_plan(plan, where=""):
                          f"{float(times[k - 1])!r} at row {k}{suffix}")
 
 
+def resolve_plan(maneuver, dt_s, where=""):
+    """The checked Plan of a maneuver (a plan name or a Plan); ValueError naming it if unusable."""
+    suffix = f" ({where})" if where else ""
+    if not isinstance(maneuver, (str, Plan)):
+        raise ValueError(f"maneuver must be a plan name or a Plan, got {maneuver!r}{suffix}")
+    try:
+        plan = maneuver if isinstance(maneuver, Plan) else plan_named(maneuver)
+    except KeyError as err:
+        raise ValueError(f"{err.args[0]}{suffix}") from None
+    check_plan(plan, where)
+    if plan.duration_s < dt_s:
+        raise ValueError(f"dt_s = {dt_s!r} s is longer than plan {plan.name!r} "
+                         f"({plan.duration_s!r} s){suffix}")
+    return plan
+
+
 def check_run_settings(dt_s, overturn_roll_deg):
     if not (isinstance(dt_s, (int, float)) and math.isfinite(dt_s) and dt_s > 0):
         raise ValueError(f"dt_s must be a finite number > 0, got {dt_s!r}")
@@ -103,17 +119,7 @@ def pack(rollouts, dt_s):
                              f"got {rollout.overrides!r} ({where})")
         values = vehicle_parameters(rollout.overrides, where)
         params[i] = [values[name] for name in PARAM_NAMES]
-        if not isinstance(rollout.maneuver, (str, Plan)):
-            raise ValueError(f"maneuver must be a plan name or a Plan, got {rollout.maneuver!r} ({where})")
-        try:
-            plan = rollout.plan
-        except KeyError as err:
-            raise ValueError(f"{err.args[0]} ({where})") from None
-        check_plan(plan, where)
-        if plan.duration_s < dt_s:
-            raise ValueError(f"dt_s = {dt_s!r} s is longer than plan {plan.name!r} "
-                             f"({plan.duration_s!r} s) ({where})")
-        plans.append(plan)
+        plans.append(resolve_plan(rollout.maneuver, dt_s, where))
         try:
             peak[i] = float(rollout.peak_throttle)
         except (TypeError, ValueError):
@@ -123,15 +129,25 @@ def pack(rollouts, dt_s):
         if rollout.exit_at not in EXIT_MODES:
             raise ValueError(f"exit_at must be one of {EXIT_MODES}, got {rollout.exit_at!r} ({where})")
         exit_mode[i] = EXIT_MODES.index(rollout.exit_at)
-    width = max(len(p.times_s) for p in plans)
-    plan_times = np.zeros((n, width))
-    plan_left = np.zeros((n, width))
-    plan_right = np.zeros((n, width))
-    plan_rows = np.empty(n, dtype=np.int64)
-    for i, plan in enumerate(plans):
-        times, left, right = plan.as_arrays()
-        k = times.size
-        plan_times[i, :k], plan_left[i, :k], plan_right[i, :k] = times, left, right
-        plan_times[i, k:] = times[-1]
-        plan_rows[i] = k
+    plan_times, plan_left, plan_right, plan_rows = plan_arrays(plans)
     return PackedBatch(params, plan_times, plan_left, plan_right, plan_rows, peak, exit_mode)
+
+
+def plan_arrays(plans):
+    """Plan tables padded to a common width, as the kernel takes them.
+
+    Returns (times_s, left, right) of shape (len(plans), width), padded with the last
+    time and zeros, and the number of breakpoints of each plan.
+    """
+    width = max(len(p.times_s) for p in plans)
+    times = np.zeros((len(plans), width))
+    left = np.zeros((len(plans), width))
+    right = np.zeros((len(plans), width))
+    rows = np.empty(len(plans), dtype=np.int64)
+    for i, plan in enumerate(plans):
+        t, lt, rt = plan.as_arrays()
+        k = t.size
+        times[i, :k], left[i, :k], right[i, :k] = t, lt, rt
+        times[i, k:] = t[-1]
+        rows[i] = k
+    return times, left, right, rows

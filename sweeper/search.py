@@ -32,7 +32,7 @@ import pandas as pd
 from kernels import layout
 
 from .maneuvers import Plan, plan_named
-from .rollout import Rollout, check_plan, check_run_settings, pack
+from .rollout import Rollout, check_run_settings, pack, resolve_plan
 from .simulate import DEFAULT_OVERTURN_ROLL_DEG, run_packed, summary_frame
 from .thesis_vehicle import THESIS_DT_S
 from .vehicle import vehicle_parameters
@@ -125,13 +125,7 @@ def _check_configurations(configurations, dt_s):
         where = f"configuration {i}"
         params = vehicle_parameters(configuration.overrides, where)
         n_max_rpm[i] = params["motor_no_load_speed_rpm"]
-        try:
-            plan = configuration.plan
-        except KeyError as err:
-            raise ValueError(f"{err.args[0]} ({where})") from None
-        check_plan(plan, where)
-        if plan.duration_s < dt_s:
-            raise ValueError(f"dt_s = {dt_s!r} s is longer than plan {plan.name!r} ({where})")
+        resolve_plan(configuration.maneuver, dt_s, where)
     return n_max_rpm
 
 

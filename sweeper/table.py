@@ -30,7 +30,7 @@ import pandas as pd
 from kernels.layout import EXIT_MODES, PARAM_INDEX, PARAM_NAMES
 
 from .maneuvers import plan_named, plan_names
-from .rollout import PackedBatch, check_plan
+from .rollout import PackedBatch, check_plan, plan_arrays
 from .spec import ROLLOUT_FIELDS, finite_number, same_plan
 from .thesis_vehicle import thesis_defaults
 from .vehicle import PARAMETER_ALIASES, parameter_names, vehicle_parameters
@@ -74,7 +74,7 @@ class RolloutTable:
         self.overturn_roll_deg = float(overturn_roll_deg)
         self._offsets = np.cumsum([0] + [len(b) for b in self.blocks])
         self.n_rollouts = int(self._offsets[-1])
-        self._plan_arrays = _plan_arrays([self.plans[n] for n in self.plan_names])
+        self._plan_arrays = plan_arrays([self.plans[n] for n in self.plan_names])
         self.digest = self._compute_digest()
 
     def inputs(self, first, stop):
@@ -117,22 +117,6 @@ class RolloutTable:
                           chunk.peak_throttle.astype("<f8"), chunk.params.astype("<f8")):
                 digest.update(np.ascontiguousarray(array).tobytes())
         return digest.hexdigest()
-
-
-def _plan_arrays(plans):
-    """Plan tables padded as ``sweeper.rollout.pack`` pads them: (n_plans, width) each."""
-    width = max(len(p.times_s) for p in plans)
-    times = np.zeros((len(plans), width))
-    left = np.zeros((len(plans), width))
-    right = np.zeros((len(plans), width))
-    rows = np.empty(len(plans), dtype=np.int64)
-    for i, plan in enumerate(plans):
-        t, lt, rt = plan.as_arrays()
-        k = t.size
-        times[i, :k], left[i, :k], right[i, :k] = t, lt, rt
-        times[i, k:] = t[-1]
-        rows[i] = k
-    return times, left, right, rows
 
 
 class GridBlock:
