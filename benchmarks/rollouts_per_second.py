@@ -38,7 +38,7 @@ import numba  # noqa: E402
 from kernels.reference import reference_rollout  # noqa: E402
 from kernels.stepping import steps_for  # noqa: E402
 from sweeper import Rollout, pack, plan_named, vehicle_parameters  # noqa: E402
-from sweeper.simulate import run_packed  # noqa: E402
+from sweeper.simulation import run_packed  # noqa: E402
 
 DT_S = 0.001
 PEAK_RANGE = (0.8, 1.0)

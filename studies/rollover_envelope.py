@@ -40,7 +40,7 @@ from sweeper.rollout import Rollout
 from sweeper.search import (
     DEFAULT_COARSE_STEP, DEFAULT_THROTTLE_RANGE, DEFAULT_TOLERANCE, EVENTS, find_critical_throttles,
 )
-from sweeper.simulate import trajectories
+from sweeper.simulation import trajectories
 
 from .common import (
     THESIS_CG_HEIGHT_ABOVE_AXLE_IN, THESIS_TIRE_STIFFNESS_LBF_PER_IN, format_rpm, grid_configurations,

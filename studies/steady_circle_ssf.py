@@ -30,7 +30,7 @@ from kernels.layout import TIRES
 from sweeper.plots import ssf_comparison
 from sweeper.rollout import Rollout
 from sweeper.search import Configuration, find_critical_throttles
-from sweeper.simulate import trajectories
+from sweeper.simulation import trajectories
 from sweeper.vehicle import vehicle_parameters
 
 from .common import output_folder, parse_values

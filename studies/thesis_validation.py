@@ -25,7 +25,7 @@ import pandas as pd
 from kernels.layout import TIRES
 from sweeper.rollout import Rollout
 from sweeper.search import Configuration, find_critical_throttles
-from sweeper.simulate import simulate
+from sweeper.simulation import simulate
 from sweeper.thesis_vehicle import THESIS_RAMP_SLOPE_DEG, thesis_defaults
 
 from .common import output_folder

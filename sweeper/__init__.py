@@ -5,7 +5,7 @@ Units: inch, lbm, lbf, second; every column and parameter name carries its unit.
 
 from .maneuvers import LISTING_PEAKS, LISTING_PLANS, Plan, plan_named, plan_names
 from .rollout import Rollout, pack
-from .simulate import SUMMARY_COLUMNS, simulate, trajectories, trajectory
+from .simulation import SUMMARY_COLUMNS, simulate, trajectories, trajectory
 from .thesis_vehicle import THESIS_VEHICLE, thesis_defaults
 from .vehicle import parameter_names, vehicle_parameters
 
@@ -21,7 +21,7 @@ __all__ = [
 from .results import RESULT_COLUMNS  # noqa: E402
 from .spec import SweepSpec, read_spec, sweep_spec  # noqa: E402
 from .storage import load_results  # noqa: E402
-from .sweep import SweepReport, run_sweep, sweep, sweep_table  # noqa: E402
+from .sweeping import SweepReport, run_sweep, sweep, sweep_table  # noqa: E402
 from .table import rollout_table  # noqa: E402
 
 __all__ += [

@@ -16,7 +16,7 @@ from kernels.layout import PARAM_NAMES
 
 from .rollout import PackedBatch
 from .results import encode_part, results_table
-from .simulate import run_packed
+from .simulation import run_packed
 from .thesis_vehicle import thesis_defaults
 
 

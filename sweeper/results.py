@@ -2,7 +2,7 @@
 
 Columns, whatever is swept: ``rollout_id``, ``maneuver``, ``peak_throttle``,
 ``exit_at``, then every kernel parameter's resolved value (``kernels.layout.PARAM_NAMES``,
-unit-suffixed), then the summary (``sweeper.simulate.SUMMARY_COLUMNS``). They are
+unit-suffixed), then the summary (``sweeper.simulation.SUMMARY_COLUMNS``). They are
 documented in ``docs/sweep_spec.md``.
 """
 
@@ -12,7 +12,7 @@ import pyarrow.parquet as pq
 
 from kernels.layout import EXIT_MODES, PARAM_NAMES
 
-from .simulate import SUMMARY_COLUMNS, summary_frame
+from .simulation import SUMMARY_COLUMNS, summary_frame
 
 INPUT_COLUMNS = ("rollout_id", "maneuver", "peak_throttle", "exit_at", *PARAM_NAMES)
 RESULT_COLUMNS = INPUT_COLUMNS + tuple(SUMMARY_COLUMNS)

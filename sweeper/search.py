@@ -33,7 +33,7 @@ from kernels import layout
 
 from .maneuvers import Plan, plan_named
 from .rollout import Rollout, check_run_settings, pack, resolve_plan
-from .simulate import DEFAULT_OVERTURN_ROLL_DEG, run_packed, summary_frame
+from .simulation import DEFAULT_OVERTURN_ROLL_DEG, run_packed, summary_frame
 from .thesis_vehicle import THESIS_DT_S
 from .vehicle import vehicle_parameters
 

@@ -21,7 +21,7 @@ from kernels.layout import EXIT_MODES, PARAM_NAMES
 
 from .maneuvers import Plan, load_plan
 from .rollout import Rollout, check_run_settings
-from .simulate import DEFAULT_OVERTURN_ROLL_DEG
+from .simulation import DEFAULT_OVERTURN_ROLL_DEG
 from .thesis_vehicle import THESIS_DT_S
 from .vehicle import vehicle_parameters
 

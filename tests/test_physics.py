@@ -20,7 +20,7 @@ from kernels.layout import LANES, RESULT_INDEX, TIRES, TRAJ_NAMES
 from kernels.reference import initial_state, reference_derivative
 from sweeper import (LISTING_PLANS, Plan, Rollout, pack, plan_named, simulate, trajectory,
                      vehicle_parameters)
-from sweeper.simulate import SUMMARY_COLUMNS, run_packed
+from sweeper.simulation import SUMMARY_COLUMNS, run_packed
 
 DT_S = 0.001
 MIRROR_RTOL = MIRROR_ATOL = 1e-8  # mirrored runs differ only by the order of the tire sums (~1e-13)

@@ -13,14 +13,14 @@ from kernels.layout import PARAM_NAMES
 from sweeper import RESULT_COLUMNS, SUMMARY_COLUMNS, Rollout, simulate, sweep
 from sweeper.chunks import ChunkFailed
 from sweeper.progress import SweepProgress
-from sweeper.sweep import WorkerDied, chunk_ranges, run_sweep
+from sweeper.sweeping import WorkerDied, chunk_ranges, run_sweep
 from sweeper.spec import sweep_spec
 from sweeper.storage import load_results
 from sweep_support import (SHORT_CUT, SMALL_GRID, SMALL_SETTINGS, assert_bit_identical,
                            failing_compute, kill_at_second_chunk)
 
 DOCS = Path(__file__).resolve().parents[1] / "docs" / "sweep_spec.md"
-sweep_module = importlib.import_module("sweeper.sweep")
+sweep_module = importlib.import_module("sweeper.sweeping")
 
 
 @pytest.fixture(scope="module")

@@ -15,7 +15,7 @@ from sweeper import Plan, Rollout, parameter_names, simulate, trajectory, vehicl
 from sweeper.cli import main
 
 # the package re-exports the function simulate under the module's name
-simulate_module = importlib.import_module("sweeper.simulate")
+simulate_module = importlib.import_module("sweeper.simulation")
 
 GOOD = Rollout("jturn", 0.9)
 SHORT_PLAN = Plan("short", (0.0, 0.2, 0.5), (0.0, 1.0, 1.0), (0.0, 1.0, 0.5))

@@ -8,7 +8,7 @@ from ..chunks import ChunkFailed
 from ..parallel import BACKENDS, available_cores
 from ..progress import progress_enabled
 from ..spec import check_settings, read_spec
-from ..sweep import WorkerDied, run_sweep
+from ..sweeping import WorkerDied, run_sweep
 
 HELP = "run a sweep spec (TOML) into a Parquet results folder; rerun to resume"
 

@@ -5,7 +5,7 @@ import sys
 
 from ..maneuvers import plan_names
 from ..rollout import Rollout
-from ..simulate import DEFAULT_OVERTURN_ROLL_DEG, simulate, trajectory
+from ..simulation import DEFAULT_OVERTURN_ROLL_DEG, simulate, trajectory
 from ..thesis_vehicle import THESIS_DT_S
 from ..vehicle import parameter_names
 from .common import parse_overrides

@@ -30,7 +30,7 @@ from .chunks import ChunkFailed, ChunkTask, compute_chunk, warm_kernel
 from .parallel import BACKENDS, dask_workers, local_workers, map_unordered
 from .progress import SweepProgress, progress_enabled
 from .results import RESULT_SCHEMA, decode_part, results_frame
-from .simulate import DEFAULT_OVERTURN_ROLL_DEG
+from .simulation import DEFAULT_OVERTURN_ROLL_DEG
 from .spec import sweep_spec
 from .storage import load_results, metadata_json, missing_ranges, open_folder, sweep_metadata
 from .table import rollout_table
