@@ -27,6 +27,11 @@ def _sources_digest():
 
 SOURCES_DIGEST = _sources_digest()
 
+MODEL_VARIANT = "thesis"
+"""The model these kernels compute: the faithful port of the listing (sixwh_main03.m), quirks kept."""
+INTEGRATOR = "explicit Euler"
+"""How they step it: y += yd dt over 0:dt:t_end, as the listing does."""
+
 if not os.environ.get("NUMBA_CACHE_DIR"):
     _cache_root = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache"))
     numba.config.CACHE_DIR = str(_cache_root / "rollover-sweeper" / f"numba-{SOURCES_DIGEST}")
