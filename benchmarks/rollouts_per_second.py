@@ -134,6 +134,8 @@ def measure(quick):
     results["best_kernel_rollouts_per_s"] = best["rollouts_per_s_2t"]
     results["best_kernel_batch"] = best["batch"]
     results["kernel_over_numpy_reference"] = best["rollouts_per_s_2t"] * reference_s
+    best_1t = max(results["rows"], key=lambda r: r["rollouts_per_s_1t"])
+    results["kernel_over_numpy_reference_per_core"] = best_1t["rollouts_per_s_1t"] * reference_s
 
     n_exit = 256 if quick else 1024
     full_s, full_steps = time_kernel(work_unit(n_exit), 2, repeats)
@@ -169,17 +171,18 @@ def print_table(results, out=sys.stdout):
           f"{results['machine']['cpu_count']} cores; load {results['machine']['load_average_before'][0]:.2f}"
           f" -> {results['machine']['load_average_after'][0]:.2f}", file=out)
     print(f"{'batch':>6} {'ns/veh-step/core 1t':>20} {'2t':>8} {'rollouts/s 1t':>14} {'2t':>9} "
-          f"{'2t/1t':>6} {'x numpy':>9}", file=out)
+          f"{'2t/1t':>6} {'2t x numpy 1 core':>18}", file=out)
     reference_s = results["numpy_reference_s_per_rollout"]
     for row in results["rows"]:
         print(f"{row['batch']:>6} {row['ns_per_vehicle_step_per_core_1t']:>20.1f} "
               f"{row['ns_per_vehicle_step_per_core_2t']:>8.1f} {row['rollouts_per_s_1t']:>14.0f} "
               f"{row['rollouts_per_s_2t']:>9.0f} {row['speedup_2t_over_1t']:>6.2f} "
-              f"{row['rollouts_per_s_2t'] * reference_s:>9.0f}", file=out)
+              f"{row['rollouts_per_s_2t'] * reference_s:>18.0f}", file=out)
     print(f"NumPy reference stepper: {reference_s:.3f} s per rollout "
           f"({1 / reference_s:.3f} rollouts/s, 1 core)", file=out)
     print(f"best kernel: {results['best_kernel_rollouts_per_s']:.0f} rollouts/s at batch "
-          f"{results['best_kernel_batch']} = {results['kernel_over_numpy_reference']:.0f} x NumPy reference",
+          f"{results['best_kernel_batch']} on 2 threads = {results['kernel_over_numpy_reference']:.0f} x the "
+          f"NumPy reference on 1 core; core for core {results['kernel_over_numpy_reference_per_core']:.0f} x",
           file=out)
     print(f"cold start to first result (empty cache, compile included): "
           f"{results['cold_start_to_first_result_s']:.1f} s; warm cache, new process: "

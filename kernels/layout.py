@@ -149,6 +149,7 @@ C_ACTIVE = _rows(1)  # 1.0 while the lane is stepping
 C_N_STEPS = _rows(1)  # steps this lane must take
 C_EXIT_MODE = _rows(1)  # EXIT_* code
 C_OVERTURN_RAD = _rows(1)  # |roll| threshold for overturn, rad
+C_TOUCHED = _rows(6)  # 1.0 once the tire has touched the ground: only then can it lift off
 
 # Summary accumulators, copied out per vehicle at the end (see RESULT_NAMES).
 R_FIRST = _row

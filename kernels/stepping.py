@@ -16,7 +16,7 @@ from numba import njit, prange
 
 from .body import derivative_block
 from .layout import (
-    BLOCK_SIZE, C_ACTIVE, C_EXIT_MODE, C_N_STEPS, C_OVERTURN_RAD, C_STEP, C_T, N_ROWS, D_GC_OVER_JXX,
+    BLOCK_SIZE, C_ACTIVE, C_EXIT_MODE, C_N_STEPS, C_OVERTURN_RAD, C_STEP, C_T, C_TOUCHED, N_ROWS, D_GC_OVER_JXX,
     D_GC_OVER_JYY, D_GC_OVER_JZZ, D_TAN_SLOPE, D_INV_WMAX, D_GC_OVER_JL, D_GC_OVER_JR,
     D_INV_MASS, D_INV_VSAT_TRAC, D_INV_VSAT_LAT, D_INV_VSAT_RR, P_JL, P_JR, P_VSAT_TRAC,
     P_VSAT_LAT, P_VSAT_RR, EXIT_AT_LIFTOFF, EXIT_AT_OVERTURN,
@@ -88,26 +88,39 @@ def _init_lane(W, l, v, segment, params, plan_times_s, plan_left, plan_right, pl
 
 
 @njit(inline="always", error_model="numpy", fastmath={"contract"})
-def _tire_events(W, l, j, t, active):
-    """Lift-off time and minimum normal force of tire j; True if it is off the ground."""
-    off_ground = W[(K_CONTACT + j) * LANES + l] == 0.0
+def _tire_events(W, l, j, t, active, before_overturn):
+    """Lift-off time and minimum normal force of tire j; True if it is lifting off now.
+
+    A tire lifts off when it is off the ground having touched it (on a ramp the level
+    start can leave a tire in the air at t = 0: that is not a lift-off). The minimum
+    load is kept up to the overturn, after which the listing's body falls through the
+    ground.
+    """
+    in_contact = W[(K_CONTACT + j) * LANES + l] != 0.0
+    touched = W[(C_TOUCHED + j) * LANES + l]
+    lifting = (not in_contact) & (touched != 0.0)
     lift_t = W[(R_TIRE_LIFT_T + j) * LANES + l]
-    W[(R_TIRE_LIFT_T + j) * LANES + l] = t if active & off_ground & (lift_t != lift_t) else lift_t
+    W[(R_TIRE_LIFT_T + j) * LANES + l] = t if active & lifting & (lift_t != lift_t) else lift_t
+    W[(C_TOUCHED + j) * LANES + l] = 1.0 if active & in_contact else touched
     load = W[(K_LOAD + j) * LANES + l]
     min_load = W[(R_TIRE_MIN_LOAD + j) * LANES + l]
-    W[(R_TIRE_MIN_LOAD + j) * LANES + l] = load if active & (load < min_load) else min_load
-    return off_ground
+    W[(R_TIRE_MIN_LOAD + j) * LANES + l] = (load if active & before_overturn & (load < min_load)
+                                            else min_load)
+    return lifting
 
 
 @njit(inline="always", error_model="numpy", fastmath={"contract"})
 def _record_events(W, l, t, active):
     """Update lane l's event summaries from the state at t (s) and its derivative."""
-    off0 = _tire_events(W, l, 0, t, active)
-    off1 = _tire_events(W, l, 1, t, active)
-    off2 = _tire_events(W, l, 2, t, active)
-    off3 = _tire_events(W, l, 3, t, active)
-    off4 = _tire_events(W, l, 4, t, active)
-    off5 = _tire_events(W, l, 5, t, active)
+    overturn_t = W[R_OVERTURN_T * LANES + l]
+    before_overturn = overturn_t != overturn_t
+    off0 = _tire_events(W, l, 0, t, active, before_overturn)
+    off1 = _tire_events(W, l, 1, t, active, before_overturn)
+    off2 = _tire_events(W, l, 2, t, active, before_overturn)
+    off3 = _tire_events(W, l, 3, t, active, before_overturn)
+    off4 = _tire_events(W, l, 4, t, active, before_overturn)
+    off5 = _tire_events(W, l, 5, t, active, before_overturn)
+    # ties go to the first in the listing's order LF, LM, LA, RF, RM, RA
     first_lifting = (0.0 if off0 else 1.0 if off1 else 2.0 if off2 else 3.0 if off3
                      else 4.0 if off4 else 5.0 if off5 else -1.0)
 
@@ -116,8 +129,9 @@ def _record_events(W, l, t, active):
     pitch_deg = W[(Y + 4) * LANES + l] * _RAD_TO_DEG
     max_roll = W[R_MAX_ROLL * LANES + l]
     max_pitch = W[R_MAX_PITCH * LANES + l]
-    W[R_MAX_ROLL * LANES + l] = abs(roll_deg) if active & (abs(roll_deg) > max_roll) else max_roll
-    W[R_MAX_PITCH * LANES + l] = (abs(pitch_deg) if active & (abs(pitch_deg) > max_pitch)
+    keep = active & before_overturn
+    W[R_MAX_ROLL * LANES + l] = abs(roll_deg) if keep & (abs(roll_deg) > max_roll) else max_roll
+    W[R_MAX_PITCH * LANES + l] = (abs(pitch_deg) if keep & (abs(pitch_deg) > max_pitch)
                                   else max_pitch)
 
     lift_t = W[R_LIFT_T * LANES + l]
@@ -137,7 +151,6 @@ def _record_events(W, l, t, active):
                                   else a_lat)
     W[R_LIFT_ROLL * LANES + l] = roll_deg if first else roll_at
 
-    overturn_t = W[R_OVERTURN_T * LANES + l]
     threshold_rad = W[C_OVERTURN_RAD * LANES + l]
     W[R_OVERTURN_T * LANES + l] = (t if active & (abs(roll) > threshold_rad) & (overturn_t != overturn_t)
                                    else overturn_t)

@@ -8,10 +8,11 @@ import pandas as pd
 
 from sweeper.maneuvers import load_plan, plan_named, plan_names
 from sweeper.search import Configuration
+from sweeper.thesis_vehicle import thesis_defaults
 from sweeper.vehicle import parameter_names
 
-THESIS_CG_HEIGHT_ABOVE_AXLE_IN = 10.0  # sixwh_ini.m: G 10 in above the axles
-THESIS_TIRE_STIFFNESS_LBF_PER_IN = 10.0  # sixwh_ini.m: tire.k = 10
+THESIS_CG_HEIGHT_ABOVE_AXLE_IN = -thesis_defaults()["cg_z_in"]  # z points down: G above the axles
+THESIS_TIRE_STIFFNESS_LBF_PER_IN = thesis_defaults()["tire_stiffness_lbf_per_in"]
 
 
 def parse_values(text):

@@ -3,8 +3,9 @@
 For every configuration (maneuver x CG height above the axle x tire stiffness x any
 other swept parameter) a critical-throttle search (``sweeper.search``) finds the
 smallest peak throttle at which a tire leaves the ground and the smallest at which
-the vehicle overturns, to +-0.001 throttle (+-0.5 rpm of commanded axle speed, the
-thesis's convention: peak throttle x 500 rpm).
+the vehicle overturns, to +-0.001 throttle (the thesis's convention: commanded axle
+speed = peak throttle x motor_no_load_speed_rpm, 500 rpm for the thesis vehicle, so
++-0.5 rpm).
 
 Writes into the output folder:
 
@@ -41,6 +42,7 @@ from sweeper.search import (
     DEFAULT_COARSE_STEP, DEFAULT_THROTTLE_RANGE, DEFAULT_TOLERANCE, EVENTS, find_critical_throttles,
 )
 from sweeper.simulation import trajectories
+from sweeper.thesis_vehicle import thesis_defaults
 
 from .common import (
     THESIS_CG_HEIGHT_ABOVE_AXLE_IN, THESIS_TIRE_STIFFNESS_LBF_PER_IN, format_rpm, grid_configurations,
@@ -250,8 +252,10 @@ def build_parser():
         prog="python -m studies.rollover_envelope",
         description="Rollover envelope of the thesis's six-wheel skid-steer vehicle: for every "
                     "maneuver x CG height x tire stiffness, the smallest peak throttle (and commanded "
-                    "axle speed = throttle x 500 rpm) at which a tire lifts off and at which the "
-                    "vehicle overturns, to +-0.001 throttle. Writes envelope.parquet, probes.parquet, "
+                    "axle speed = throttle x motor_no_load_speed_rpm, "
+                    f"{thesis_defaults()['motor_no_load_speed_rpm']:g} rpm for the thesis vehicle) at which "
+                    "a tire lifts off and at which the vehicle overturns, to +-0.001 throttle. Writes "
+                    "envelope.parquet, probes.parquet, "
                     "figures/*.png and summary.md into --out. The default grid (3 maneuvers x 11 CG heights x 7 "
                     "stiffnesses = 231 configurations, about 5300 early-exiting rollouts) takes 10-20 s on "
                     "2 cores with the kernels compiled. Units: inch, lbm, lbf, second.",

@@ -45,7 +45,6 @@ STEADY_PEAK_THROTTLE = 1.5  # the top of the envelope study's search range
 CIRCLE_THROTTLE_RANGE = (0.2, 1.5)
 STEADY_SERIES = "steady circle (40 s ramp)"
 CIRCLE_SERIES = "Ch. 4 circle at critical throttle"
-ADHESION = 0.8  # the thesis vehicle's tire_adhesion_coeff: the friction limit of the lateral acceleration
 TRAJECTORY_EVERY = 10  # 10 ms rows: enough to differentiate the velocity for the lateral acceleration
 
 
@@ -94,6 +93,8 @@ def _describe_run(history, params, series, peak_throttle, plan_duration_s):
         STIFFNESS: params["tire_stiffness_lbf_per_in"],
         "cg_height_above_ground_in": cg_height_above_ground_in(params),
         "static_stability_factor": static_stability_factor(params),
+        # the friction limit of the lateral acceleration: SSF above it, the tires slide before the vehicle tips
+        "tire_adhesion_coeff": params["tire_adhesion_coeff"],
         "peak_throttle": peak_throttle,
         "lifted": bool(lifted),
         "first_liftoff_tire": summary["first_liftoff_tire"],
@@ -217,10 +218,11 @@ def explain(table):
         if widening:
             sentence += (f"; in {widening} of them the turn widens as the throttle grows (the radius ends more than "
                          f"1.5 times its minimum), so the lateral acceleration stops growing with the speed")
-        sliding = flat[(flat["static_stability_factor"] > ADHESION) & (flat["max_lateral_accel_g"] < ADHESION)]
+        adhesion = flat["tire_adhesion_coeff"]
+        sliding = flat[(flat["static_stability_factor"] > adhesion) & (flat["max_lateral_accel_g"] < adhesion)]
         if not sliding.empty:
             sentence += (f"; where SSF ({_span(sliding['static_stability_factor'], '{:.2f}')}) exceeds the tire "
-                         f"adhesion {ADHESION:g}, the tires slide (at most "
+                         f"adhesion {_span(sliding['tire_adhesion_coeff'], '{:g}')}, the tires slide (at most "
                          f"{_span(sliding['max_lateral_accel_g'], '{:.2f}')} g) before the vehicle can tip")
         sentences.append(sentence + ".")
     circle = table[(table["series"] == CIRCLE_SERIES) & table["lifted"]]

@@ -5,7 +5,8 @@ lane change and the J-turn, a safe and an overturning axle speed; Chapter 6 quot
 the J-turn's distance; the listing's ``sixwh_throttle.m`` comments what plan02 did at
 four settings. Each row below runs the model for that statement and compares
 (distances within ``DISTANCE_TOLERANCE``; events exactly). Axle speed is the
-thesis's convention: commanded, peak throttle x 500 rpm.
+thesis's convention: commanded, peak throttle x motor_no_load_speed_rpm (500 rpm for
+the thesis vehicle).
 
 The model is the faithful port of the listing; where the listing and the prose
 disagree the table says what the model does and, when it disagrees, why, with the
@@ -43,6 +44,11 @@ START_X_IN = thesis_defaults()["cg_x_in"]  # G starts at x = cg_x (the design po
 
 def _rpm(throttle):
     return throttle * NO_LOAD_RPM
+
+
+def _throttle(key):
+    """Peak throttle of ``ROLLOUTS[key]``, as the table prints it."""
+    return f"{ROLLOUTS[key].peak_throttle:g}"
 
 
 # Every rollout the table needs, run in one batch.
@@ -124,8 +130,9 @@ def gather_evidence(n_threads=None):
 
 def _rolling_resistance_why(thesis_in, ours_in, no_rr_in):
     """Why a straight-run distance differs, from the run without rolling resistance."""
-    text = (f"The listing applies rolling resistance (mu_rr = 0.15) that the text says was neglected; without it "
-            f"the same run covers {no_rr_in:.1f} in ({(no_rr_in / thesis_in - 1) * 100:+.1f} %). ")
+    mu_rr = thesis_defaults()["tire_rolling_resistance_coeff"]
+    text = (f"The listing applies rolling resistance (mu_rr = {mu_rr:g}) that the text says was neglected; "
+            f"without it the same run covers {no_rr_in:.1f} in ({(no_rr_in / thesis_in - 1) * 100:+.1f} %). ")
     if abs(no_rr_in / thesis_in - 1) <= DISTANCE_TOLERANCE:
         return text + "That alone accounts for the difference."
     if min(ours_in, no_rr_in) < thesis_in < max(ours_in, no_rr_in):
@@ -157,15 +164,17 @@ def validation_table(evidence):
     no_rr = e.x_distance_in("straight_no_rr")
     rows.append(_distance_row(
         {"source": "5.4.1.1", "statement": "Straight line on flat road: the distance measured was 901 inch."},
-        901.0, straight, "plan01 (straight) at the listing's speed 0.87; displacement of G along x over 8 s",
+        901.0, straight, f"plan01 (straight) at the listing's speed {_throttle('straight')}; displacement of G "
+                         "along x over 8 s",
         _rolling_resistance_why(901.0, straight, no_rr)))
 
     flat = e.x_distance_in("accel_flat")
     ramp = e.x_distance_in("accel_ramp")
     plan_why = (f"The text gives no throttle plan (only 'monotonically increasing'); our reading, a linear rise "
                 f"to {ACCELERATING_PEAK:g} over 8 s, covers {flat:.1f} in on flat road against {straight:.1f} in "
-                f"for plan01 at 0.87, while the thesis's two runs differ by {(1 - 891 / 901) * 100:.1f} %: its plan "
-                f"is not ours. The distance measures the plan read more than the model.")
+                f"for plan01 at {_throttle('straight')}, while the thesis's two runs differ by "
+                f"{(1 - 891 / 901) * 100:.1f} %: its plan is not ours. The distance measures the plan read more "
+                f"than the model.")
     rows.append(_distance_row(
         {"source": "5.4.1.2", "statement": "Accelerating on flat road: the distance travelled was 891 inches."},
         891.0, flat, f"accelerating_straight (0 to {ACCELERATING_PEAK:g} linearly over 8 s); displacement along x",
@@ -201,26 +210,27 @@ def validation_table(evidence):
         {"source": "5.4.2", "statement": "Lane change: 'The throttle command increased the axle speed up to 430 rpm'; "
                                          "Fig 5.13 calls it 'safe operation'.",
          "criterion_text": safe}, "430 rpm: safe",
-        "plan03 (lane_change) at throttle 0.86", f"{e.event_text('lane_430')}; {lane_thresholds}",
+        f"plan03 (lane_change) at throttle {_throttle('lane_430')}", f"{e.event_text('lane_430')}; {lane_thresholds}",
         e.runs["lane_430"]["status"] == "finished",
         f"the model's lift-off threshold, {lift_lane:.1f} rpm, is below 430 rpm."))
     rows.append(_event_row(
         {"source": "5.4.2", "statement": "The vehicle over turned when the same maneuver was performed at an axle "
                                          "speed of 510 rpm.", "criterion_text": "overturns (abs(roll) > 90 deg)"},
-        "510 rpm: overturns", "plan03 (lane_change) at throttle 1.02 (the listing's speed)",
+        "510 rpm: overturns", f"plan03 (lane_change) at throttle {_throttle('lane_510')} (the listing's speed)",
         f"{e.event_text('lane_510')}; {lane_thresholds}", e.runs["lane_510"]["status"] == "overturned",
         f"the model's overturn threshold, {over_lane:.1f} rpm, is above 510 rpm."))
     rows.append(_event_row(
         {"source": "5.4.3", "statement": "J-turn: 'The value of maximum throttle command in this case was 0.83 ... "
                                          "to get an axle speed of about 415 rpm', the run before the roll-over one.",
          "criterion_text": safe}, "415 rpm: safe",
-        "plan02 (jturn) at throttle 0.83", f"{e.event_text('jturn_415')}; {jturn_thresholds}",
+        f"plan02 (jturn) at throttle {_throttle('jturn_415')}", f"{e.event_text('jturn_415')}; {jturn_thresholds}",
         e.runs["jturn_415"]["status"] == "finished",
         f"the model's lift-off threshold, {lift_jturn:.1f} rpm, is below 415 rpm."))
     rows.append(_event_row(
         {"source": "5.4.3", "statement": "The vehicle rolled over when the same maneuver was performed at an axle "
                                          "speed of about 530 rpm.", "criterion_text": "overturns (abs(roll) > 90 deg)"},
-        "530 rpm: overturns", "plan02 (jturn) at throttle 1.06", f"{e.event_text('jturn_530')}; {jturn_thresholds}",
+        "530 rpm: overturns", f"plan02 (jturn) at throttle {_throttle('jturn_530')}",
+        f"{e.event_text('jturn_530')}; {jturn_thresholds}",
         e.runs["jturn_530"]["status"] == "overturned",
         f"the model's overturn threshold, {over_jturn:.1f} rpm, is above 530 rpm."))
 
@@ -228,7 +238,8 @@ def validation_table(evidence):
     rows.append(_distance_row(
         {"source": "6", "statement": "J-turn against straight line on flat road: distance travelled 600 inch vs "
                                      "901 inch."},
-        600.0, jturn_path, "plan02 (jturn) at 0.83 (the 5.4.3 run); path length of G over 6 s",
+        600.0, jturn_path, f"plan02 (jturn) at {_throttle('jturn_415')} (the 5.4.3 run); path length of G "
+                           "over 6 s",
         f"the J-turn's 600 in is not in Chapter 5 and its run is not described; the model's 5.4.3 J-turn "
         f"covers {jturn_path:.1f} in of path ({e.x_distance_in('jturn_415'):.1f} in along x). Chapter 6 also says "
         f"both runs lasted as long, but plan02 lasts 6 s and plan01 8 s."))
@@ -284,7 +295,8 @@ def markdown(table, wall_s):
         "# The thesis's stated results against the model",
         "",
         "Every 'our value' below was computed by running the model (the faithful port of the thesis "
-        "listing) in this run; axle speed is the thesis's convention, commanded = peak throttle x 500 rpm. "
+        "listing) in this run; axle speed is the thesis's convention, commanded = peak throttle x "
+        f"motor_no_load_speed_rpm ({NO_LOAD_RPM:g} rpm). "
         f"Distances agree within {DISTANCE_TOLERANCE * 100:g} %; events must match exactly. "
         f"{n_agree} of {len(table)} statements agree. (Computed in {wall_s:.1f} s.)",
         "",

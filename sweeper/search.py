@@ -13,7 +13,8 @@ Outcomes of a search:
 - ``found``: the threshold lies in (``critical_throttle_low``, ``critical_throttle_high``];
   ``critical_throttle`` is the midpoint, within ``critical_throttle_tolerance``.
 - ``no_event``: no probe up to the top of the range showed the event; the critical
-  values are null.
+  values and their bracket (``critical_throttle_low``, ``critical_throttle_high``) are
+  null (the top of the range is ``throttle_range_high``, ``search_limit_axle_speed_rpm``).
 - ``below_range``: the lowest probe already showed it; the critical values are null
   and ``critical_throttle_high`` is the bottom of the range.
 
@@ -182,7 +183,8 @@ def find_critical_throttles(configurations, events=EVENTS, throttle_range=DEFAUL
     coarse_step : float
         Largest spacing of the coarse scan.
     tolerance : float
-        Half-width of the final bracket, throttle (0.001 = 0.5 rpm at 500 rpm).
+        Half-width of the final bracket, throttle (0.001 = 0.5 rpm of axle speed at
+        motor_no_load_speed_rpm = 500 rpm, the thesis vehicle).
     dt_s : float
         Euler step, s.
     overturn_roll_deg : float
@@ -235,8 +237,7 @@ def find_critical_throttles(configurations, events=EVENTS, throttle_range=DEFAUL
         c = unit_config[u]
         seen = seen_by_event[unit_event[u]][c]
         if not seen.any():
-            outcome[u] = "no_event"
-            low[u] = grid[-1]
+            outcome[u] = "no_event"  # no bracket: the searched range is in throttle_range_high
             continue
         first = int(np.argmax(seen))
         non_monotone[u] = not seen[first:].all()

@@ -79,8 +79,22 @@ def sweep_metadata(spec, table):
         "package_version": _package_version(),
         "kernel_sources_digest": kernels.SOURCES_DIGEST,
         "git_commit": _git_commit(),
+        "git_tree_modified": _git_tree_modified(),
         "versions": {name: _package_version(name) for name in ("numba", "numpy", "pandas", "pyarrow")},
     }
+
+
+def _git_tree_modified():
+    """True if tracked files differ from the recorded commit, None where git cannot tell."""
+    root = Path(__file__).resolve().parents[1]
+    if not (root / ".git").exists():
+        return None
+    try:
+        done = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],
+                              capture_output=True, text=True, timeout=10, check=False)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return bool(done.stdout.strip()) if done.returncode == 0 else None
 
 
 def _package_version(name="rollover-sweeper"):

@@ -42,7 +42,12 @@ def vehicle_parameters(overrides=None, where=""):
     """
     params = thesis_defaults()
     suffix = f" ({where})" if where else ""
-    for name, value in (overrides or {}).items():
+    overrides = overrides or {}
+    for alias, (target, _) in PARAMETER_ALIASES.items():
+        if alias in overrides and target in overrides:
+            raise ValueError(f"parameters {alias!r} and {target!r} set the same quantity; "
+                             f"give one of them{suffix}")
+    for name, value in overrides.items():
         try:
             value = float(value)
         except (TypeError, ValueError):

@@ -14,7 +14,7 @@ def test_rollouts_per_second_quick_mode_writes_its_figures(tmp_path):
                            "--quick", "--json", str(out)], capture_output=True, text=True,
                           timeout=600)
     assert done.returncode == 0, done.stderr
-    assert "x NumPy reference" in done.stdout
+    assert "x the NumPy reference on 1 core" in done.stdout
     figures = json.loads(out.read_text())
     assert figures["quick"] is True
     assert [row["batch"] for row in figures["rows"]] == [1, 16, 256]
@@ -22,6 +22,7 @@ def test_rollouts_per_second_quick_mode_writes_its_figures(tmp_path):
         assert row["rollouts_per_s_1t"] > 0 and row["rollouts_per_s_2t"] > 0
     assert figures["numpy_reference_s_per_rollout"] > 0
     assert figures["kernel_over_numpy_reference"] > 1
+    assert figures["kernel_over_numpy_reference_per_core"] > 1
     assert 0 < figures["early_exit"]["steps_fraction"] < 1
     assert figures["machine"]["cpu_count"] >= 1
 

@@ -14,6 +14,11 @@ from sweeper import Rollout, trajectory
 
 STATE_TOL = 1e-6  # in, rad, in/s, rad/s: the issue's tolerance; a faithful port agrees to ~1e-9
 FORCE_TOL_LBF = 1e-6
+# The CSV holds 12 significant digits: rounding alone leaves up to 5e-12 |value|. Before
+# any overturn the port must agree to that, plus 10 % for the two programs' own rounding
+# and 1e-12 absolute for values at rounding-noise level (y and roll of the straight run).
+CSV_RTOL = 5.5e-12
+CSV_ATOL = 1e-12
 
 GOLDEN_RUNS = [
     ("plan01_straight_s0.87_k10_cgz-10_flat.csv", "straight", 0.87),
@@ -53,6 +58,22 @@ def test_states_match_at_every_row(golden_case):
     worst = np.unravel_index(np.argmax(error), error.shape)
     assert error.max() < STATE_TOL, (
         f"{STATE_COLUMNS[worst[1]]} off by {error.max():.3g} at t = {golden['t'].iloc[worst[0]]}")
+
+
+def test_states_and_forces_agree_to_the_csvs_12_digits_until_any_overturn(golden_case):
+    golden, history, final_state, step = golden_case
+    upright = np.abs(golden["roll_rad"].to_numpy()) < np.pi / 2
+    rows = slice(0, int(np.argmin(upright)) if not upright.all() else len(upright))
+    states_after_update = np.vstack([history[STATE_COLUMNS].to_numpy()[1:],
+                                     [[final_state["final_" + c] for c in STATE_COLUMNS]]])
+    theirs = golden[STATE_COLUMNS].to_numpy()[rows]
+    ratio = np.abs(states_after_update[step][rows] - theirs) / (CSV_RTOL * np.abs(theirs) + CSV_ATOL)
+    worst = np.unravel_index(np.argmax(ratio), ratio.shape)
+    assert ratio.max() <= 1.0, (f"{STATE_COLUMNS[worst[1]]} at t = {golden['t'].iloc[worst[0]]}: "
+                                f"{ratio.max():.2f} x the CSV's rounding")
+    ours = -history[[f"normal_force_{t}_lbf" for t in TIRES]].to_numpy()[step][rows]
+    theirs = golden[[f"fz{t}" for t in TIRES]].to_numpy()[rows]
+    assert (np.abs(ours - theirs) <= CSV_RTOL * np.abs(theirs) + CSV_ATOL).all()
 
 
 def test_keep_columns_match_at_every_row(golden_case):

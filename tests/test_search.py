@@ -92,11 +92,16 @@ def test_no_event_in_range_is_a_null_not_a_number(tmp_path):
     assert set(result.envelope["outcome"]) == {"no_event"}
     assert result.envelope["critical_throttle"].isna().all()
     assert result.envelope["critical_commanded_axle_speed_rpm"].isna().all()
-    assert (result.envelope["critical_throttle_low"] == 0.6).all()
+    # no bracket to report: the top of the searched range has its own columns
+    assert result.envelope["critical_throttle_low"].isna().all()
+    assert result.envelope["critical_throttle_high"].isna().all()
+    assert (result.envelope["throttle_range_high"] == 0.6).all()
+    assert (result.envelope["search_limit_axle_speed_rpm"] == 0.6 * 500.0).all()
     path = tmp_path / "envelope.parquet"
     result.envelope.to_parquet(path)
     table = pq.read_table(path)
     assert table.column("critical_throttle").null_count == len(result.envelope)
+    assert table.column("critical_throttle_low").null_count == len(result.envelope)
     assert table.column("first_liftoff_tire").null_count == len(result.envelope)
 
 

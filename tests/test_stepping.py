@@ -77,3 +77,30 @@ def test_status_and_first_tire_are_text_columns_with_nan_for_missing():
     assert summary["first_liftoff_tire"].iloc[1] == "RA"
     alone = simulate([Rollout("jturn", 0.5)])
     assert alone["first_liftoff_tire"].dtype == summary["first_liftoff_tire"].dtype
+
+
+def test_a_tire_in_the_air_at_the_start_on_a_ramp_has_not_lifted_off():
+    """The listing starts level on the 2 deg ramp: with stiff tires an aft hub starts above
+    its ground (its sink m/(6k) is below the slope's drop over 20 in). Not a lift-off."""
+    from sweeper import trajectory
+
+    rollout = Rollout("jturn", 0.5, {"ground_slope_deg": 2, "tire_stiffness_lbf_per_in": 40})
+    history = trajectory(rollout, every=1)
+    assert (history.loc[0, [f"normal_force_{t}_lbf" for t in ("LA", "RA")]] == 0.0).all()
+    summary = simulate(rollout).iloc[0]
+    assert summary["status"] == "finished"
+    assert np.isnan(summary["first_liftoff_time_s"])
+    assert np.isnan([summary[f"liftoff_time_{t}_s"] for t in ("LA", "RA")]).all()
+
+
+def test_extremes_are_kept_up_to_the_overturn_only():
+    """After an overturn the listing's body falls through the ground: the minimum loads and
+    the largest roll and pitch of the full run are those of the run stopped at the overturn."""
+    columns = ["max_abs_roll_deg", "max_abs_pitch_deg",
+               *(f"min_normal_force_{t}_lbf" for t in ("LF", "LM", "LA", "RF", "RM", "RA"))]
+    full = simulate(Rollout("lane_change", 1.02)).iloc[0]
+    stopped = simulate(Rollout("lane_change", 1.02, exit_at="overturn")).iloc[0]
+    assert full["status"] == stopped["status"] == "overturned"
+    assert full["simulated_time_s"] > stopped["simulated_time_s"]
+    np.testing.assert_array_equal(full[columns].to_numpy(float), stopped[columns].to_numpy(float))
+    assert 90.0 < full["max_abs_roll_deg"] < 91.0

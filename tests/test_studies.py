@@ -8,7 +8,8 @@ import pytest
 from matplotlib.image import imread
 
 from sweeper import Rollout, simulate
-from studies import rollover_envelope, steady_circle_ssf, thesis_validation
+from sweeper.thesis_vehicle import thesis_defaults
+from studies import common, rollover_envelope, steady_circle_ssf, thesis_validation
 
 SMALL_GRID = ["--cg-heights", "8,14", "--stiffnesses", "10"]
 
@@ -37,6 +38,8 @@ def test_envelope_study_writes_readable_parquet(envelope_run):
     found = envelope[envelope["outcome"] == "found"]
     assert len(found) > 0 and found["critical_throttle"].notna().all()
     assert envelope.loc[envelope["outcome"] != "found", "critical_throttle"].isna().all()
+    no_event = envelope[envelope["outcome"] == "no_event"]
+    assert no_event[["critical_throttle_low", "critical_throttle_high"]].isna().all().all()
     # the coarse scan (14 throttles per configuration) then one probe per open search a round
     assert int((probes["round"] == 0).sum()) == 6 * 14
     assert set(probes["exit_at"]) <= {"liftoff", "overturn"}
@@ -60,11 +63,19 @@ def test_envelope_study_help_and_bad_input(capsys):
     with pytest.raises(SystemExit) as exit_info:
         rollover_envelope.main(["--help"])
     assert exit_info.value.code == 0
-    assert "--quick" in capsys.readouterr().out
+    text = capsys.readouterr().out
+    assert "--quick" in text
+    assert "axle speed = throttle x motor_no_load_speed_rpm, 500 rpm for the thesis vehicle" in text
     assert rollover_envelope.main(["--out", "unused", "--maneuvers", "figure_eight"]) == 2
     assert "unknown maneuver 'figure_eight'" in capsys.readouterr().err
     assert rollover_envelope.main(["--out", "unused", "--sweep", "wheel_color=1,2"]) == 2
     assert "unknown parameter 'wheel_color'" in capsys.readouterr().err
+
+
+def test_thesis_point_comes_from_the_thesis_vehicle():
+    # the detail plots and the summary pick the configuration nearest the thesis vehicle
+    assert common.THESIS_CG_HEIGHT_ABOVE_AXLE_IN == -thesis_defaults()["cg_z_in"] == 10.0
+    assert common.THESIS_TIRE_STIFFNESS_LBF_PER_IN == thesis_defaults()["tire_stiffness_lbf_per_in"] == 10.0
 
 
 def test_envelope_study_takes_a_user_plan_and_extra_sweeps(tmp_path):
@@ -116,6 +127,31 @@ def test_validation_numbers_come_from_the_model(validation_run):
     assert altered[altered["source"] == "5.4.1.1"]["our_value"].iloc[0].startswith("901.0 in")
 
 
+def test_validation_how_we_ran_it_follows_the_rollouts(validation_run, monkeypatch):
+    table, out = validation_run
+    how = dict(zip(table["thesis_value"], table["how_we_ran_it"]))
+    for thesis_value, key in (("430 rpm: safe", "lane_430"), ("510 rpm: overturns", "lane_510"),
+                              ("415 rpm: safe", "jturn_415"), ("530 rpm: overturns", "jturn_530")):
+        assert f"at throttle {thesis_validation.ROLLOUTS[key].peak_throttle:g}" in how[thesis_value]
+    assert "at the listing's speed 0.87;" in how["901 in"]
+    assert "peak throttle x motor_no_load_speed_rpm (500 rpm)" in (out / "thesis_validation.md").read_text()
+    # a different run, a different text: nothing about the runs is typed in
+    evidence = thesis_validation.gather_evidence()
+    monkeypatch.setitem(thesis_validation.ROLLOUTS, "lane_430", Rollout("lane_change", 0.8))
+    monkeypatch.setitem(thesis_validation.ROLLOUTS, "jturn_530", Rollout("jturn", 1.1))
+    altered = thesis_validation.validation_table(evidence)
+    assert "plan03 (lane_change) at throttle 0.8" in set(altered["how_we_ran_it"])
+    assert "plan02 (jturn) at throttle 1.1" in set(altered["how_we_ran_it"])
+
+
+def test_rolling_resistance_explanation_quotes_the_listing_value(monkeypatch):
+    why = thesis_validation._rolling_resistance_why(901.0, 850.0, 990.0)
+    assert f"mu_rr = {thesis_defaults()['tire_rolling_resistance_coeff']:g})" in why
+    monkeypatch.setattr(thesis_validation, "thesis_defaults",
+                        lambda: {**thesis_defaults(), "tire_rolling_resistance_coeff": 0.05})
+    assert "mu_rr = 0.05)" in thesis_validation._rolling_resistance_why(901.0, 850.0, 990.0)
+
+
 def test_validation_reports_what_the_model_does_at_the_listing_comments(validation_run):
     table, _ = validation_run
     rows = table[table["source"] == "sixwh_throttle.m"]
@@ -142,3 +178,21 @@ def test_ssf_study_compares_liftoff_with_the_static_factor(tmp_path):
     assert len(written) == len(table)
     assert imread(tmp_path / "figures" / "ssf_lateral_accel.png").shape[0] > 200
     assert note in (tmp_path / "ssf_summary.md").read_text()
+    assert (table["tire_adhesion_coeff"] == thesis_defaults()["tire_adhesion_coeff"]).all()
+
+
+def _flat_steady_rows(adhesion):
+    """Steady-circle rows that lift no tire, SSF 1.2, lateral acceleration topping out at 0.45 g."""
+    return pd.DataFrame({
+        "series": steady_circle_ssf.STEADY_SERIES, "cg_height_above_axle_in": [4.0, 6.0],
+        "tire_stiffness_lbf_per_in": 40.0, "static_stability_factor": 1.2, "tire_adhesion_coeff": adhesion,
+        "lifted": False, "max_lateral_accel_g": 0.45, "min_turn_radius_in": 50.0, "final_turn_radius_in": 50.0})
+
+
+def test_ssf_sliding_sentence_uses_each_rows_adhesion():
+    # regression: the sentence used a fixed 0.8, whatever tire_adhesion_coeff the rows were run with
+    assert "adhesion 0.8, the tires slide (at most 0.45 g)" in steady_circle_ssf.explain(_flat_steady_rows(0.8))
+    assert "adhesion 0.5, the tires slide" in steady_circle_ssf.explain(_flat_steady_rows(0.5))
+    assert "adhesion 0.5 to 0.8, the tires slide" in steady_circle_ssf.explain(_flat_steady_rows([0.5, 0.8]))
+    # adhesion 0.4 is below the 0.45 g reached: the friction limit is not what stops the tipping
+    assert "slide" not in steady_circle_ssf.explain(_flat_steady_rows(0.4))

@@ -210,3 +210,10 @@ def test_cli_runs_the_thesis_jturn(capsys):
     # which capsys does not see, so only the exit status and stderr are checked here
     assert main(["simulate", "--maneuver", "jturn", "--peak-throttle", "0.9"]) == 0
     assert capsys.readouterr().err == ""
+
+
+@pytest.mark.parametrize("overrides", [{"cg_height_above_axle_in": 5, "cg_z_in": -10},
+                                       {"cg_z_in": -10, "cg_height_above_axle_in": 5}])
+def test_an_alias_and_its_parameter_together_are_refused_in_either_order(overrides):
+    with pytest.raises(ValueError, match="cg_height_above_axle_in.*cg_z_in"):
+        simulate(Rollout("jturn", 0.9, overrides))

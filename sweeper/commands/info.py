@@ -78,7 +78,8 @@ def print_info(info, out=None):
         ("model", f"{meta['model_variant']}; {meta['integrator']}, dt {meta['dt_s']} s; "
                   f"overturned beyond {meta['overturn_roll_deg']} deg of roll"),
         ("software", f"rollover-sweeper {meta['package_version']}, kernel sources "
-                     f"{meta['kernel_sources_digest']}, git {meta['git_commit'] or '-'}"),
+                     f"{meta['kernel_sources_digest']}, git {meta['git_commit'] or '-'}"
+                     f"{' (modified tree)' if meta.get('git_tree_modified') else ''}"),
     ]
     width = max(len(label) for label, _ in lines)
     for label, value in lines:

@@ -29,7 +29,8 @@ def add_parser(subparsers):
                         help=f"throttle plan: {', '.join(plan_names())} (default: jturn)")
     parser.add_argument("--peak-throttle", type=float, default=0.9, metavar="X",
                         help="peak throttle multiplying the plan, the listing's 'speed'; "
-                             "x 500 rpm = commanded axle speed (default: 0.9)")
+                             "x motor_no_load_speed_rpm (500 rpm for the thesis vehicle) = commanded "
+                             "axle speed (default: 0.9)")
     parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                         help="override a vehicle parameter (repeatable), e.g. cg_height_above_axle_in=12")
     parser.add_argument("--exit-at", choices=("never", "liftoff", "overturn"), default="never",
