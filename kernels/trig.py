@@ -7,7 +7,7 @@ branches; the error is within about 1 ulp of the correctly rounded result for
 |x| up to about 1e5 rad.
 """
 
-import math
+import numpy as np
 
 from numba import njit
 
@@ -36,7 +36,7 @@ _C6 = -1.13596475577881948265e-11
 @njit(inline="always", error_model="numpy", fastmath={"contract"})
 def sin_cos(x):
     """Return (sin x, cos x) for x in radians."""
-    k = math.floor(x * _INV_PIO2 + 0.5)
+    k = np.floor(x * _INV_PIO2 + 0.5)  # np.floor stays float; math.floor would return int64
     hi = x - k * _PIO2_1
     w = k * _PIO2_2
     mid = hi - w
@@ -57,7 +57,7 @@ def sin_cos(x):
     hz = 0.5 * z
     one_minus_hz = 1.0 - hz
     c = one_minus_hz + (((1.0 - one_minus_hz) - hz) + (z * poly_c - r * tail))
-    quadrant = k - 4.0 * math.floor(k * 0.25)
+    quadrant = k - 4.0 * np.floor(k * 0.25)
     sin_x = s if quadrant == 0.0 else (c if quadrant == 1.0 else (-s if quadrant == 2.0 else -c))
     cos_x = c if quadrant == 0.0 else (-s if quadrant == 1.0 else (-c if quadrant == 2.0 else s))
     return sin_x, cos_x
