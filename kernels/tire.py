@@ -4,6 +4,8 @@ import math
 
 from numba import njit
 
+from .terrain import ground_z_below
+
 W_SPIN_MIN_RPS = 0.0001
 """Below this wheel angular speed (rad/s) the listing takes the rolling direction from the axle."""
 
@@ -79,7 +81,7 @@ def tire_contact(hub_x, hub_y, hub_z, hub_vx, hub_vy, hub_vz, roll_ux, roll_uy, 
     spring-damper, k (R - Re) - c v_n, unclamped; traction, lateral and rolling
     resistance coefficients rise linearly with slip speed and saturate.
     """
-    contact_z = -tan_slope * hub_x
+    contact_z = ground_z_below(hub_x, tan_slope)
     rho_z = contact_z - hub_z  # rho = rC - rH = (0, 0, rho_z)
     rolling_radius = abs(rho_z)
     in_contact = rolling_radius < radius
