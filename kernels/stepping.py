@@ -16,16 +16,16 @@ from numba import njit, prange
 
 from .body import derivative_block
 from .layout import (
-    BLOCK_SIZE, C_ACTIVE, C_EXIT_MODE, C_N_STEPS, C_OVERTURN_RAD, C_STEP, C_T, C_TOUCHED, N_ROWS, D_GC_OVER_JXX,
-    D_GC_OVER_JYY, D_GC_OVER_JZZ, D_TAN_SLOPE, D_INV_WMAX, D_GC_OVER_JL, D_GC_OVER_JR,
-    D_INV_MASS, D_INV_VSAT_TRAC, D_INV_VSAT_LAT, D_INV_VSAT_RR, P_JL, P_JR, P_VSAT_TRAC,
-    P_VSAT_LAT, P_VSAT_RR, EXIT_AT_LIFTOFF, EXIT_AT_OVERTURN,
-    GC_LBM_IN_PER_LBF_S2, K_CONTACT, K_FWD_SPEED, K_LAT_ACC, K_LOAD, K_TC_L, K_TC_R, K_TM_L, K_TM_R, LANES,
-    N_PARAMS, N_RESULTS, N_STATES, P_CG, P_GRAVITY, P_JXX, P_JYY, P_JZZ, P_MASS, P_NMAX,
-    P_RADIUS, P_SLOPE, P_STIFF, R_DISTANCE, R_FINAL, R_FIRST, R_LIFT_ALAT, R_LIFT_NL, R_LIFT_NR,
-    R_LIFT_ROLL, R_LIFT_T, R_LIFT_TIRE, R_LIFT_VFWD, R_MAX_PITCH, R_MAX_ROLL, R_OVERTURN_T,
-    R_STATUS, R_STEPS, R_TIRE_LIFT_T, R_TIRE_MIN_LOAD, STATUS_DIVERGED, STATUS_FINISHED,
-    STATUS_LIFTED, STATUS_OVERTURNED, Y, YD,
+    BLOCK_SIZE, C_ACTIVE, C_EXIT_MODE, C_N_STEPS, C_OVERTURN_RAD, C_STEP, C_T, C_TOUCHED,
+    D_GC_OVER_JL, D_GC_OVER_JR, D_GC_OVER_JXX, D_GC_OVER_JYY, D_GC_OVER_JZZ, D_INV_MASS,
+    D_INV_VSAT_LAT, D_INV_VSAT_RR, D_INV_VSAT_TRAC, D_INV_WMAX, D_TAN_SLOPE, EXIT_AT_LIFTOFF,
+    EXIT_AT_OVERTURN, GC_LBM_IN_PER_LBF_S2, K_CONTACT, K_FWD_SPEED, K_LAT_ACC, K_LOAD, K_TC_L,
+    K_TC_R, K_TM_L, K_TM_R, LANES, N_PARAMS, N_RESULTS, N_ROWS, N_STATES, P_CG, P_GRAVITY, P_JL,
+    P_JR, P_JXX, P_JYY, P_JZZ, P_MASS, P_NMAX, P_RADIUS, P_SLOPE, P_STIFF, P_VSAT_LAT, P_VSAT_RR,
+    P_VSAT_TRAC, R_DISTANCE, R_FINAL, R_FIRST, R_LIFT_ALAT, R_LIFT_NL, R_LIFT_NR, R_LIFT_ROLL,
+    R_LIFT_T, R_LIFT_TIRE, R_LIFT_VFWD, R_MAX_PITCH, R_MAX_ROLL, R_OVERTURN_T, R_STATUS, R_STEPS,
+    R_TIRE_LIFT_T, R_TIRE_MIN_LOAD, STATUS_DIVERGED, STATUS_FINISHED, STATUS_LIFTED,
+    STATUS_OVERTURNED, Y, YD,
 )
 from .throttle import advance_segments, load_segment
 
@@ -353,8 +353,8 @@ def run_batch(params, plan_times_s, plan_left, plan_right, plan_rows, peak, exit
     n_chunks = max(1, min((n + LANES - 1) // LANES, n_chunks))
     for chunk in prange(n_chunks):
         # prange's index may be unsigned; int64 keeps the lane bookkeeping integral
-        _run_chunk(np.int64(chunk), np.int64(n), np.int64(n_chunks), params, plan_times_s, plan_left, plan_right, plan_rows,
-                   peak, exit_mode, dt_s, overturn_roll_deg, out)
+        _run_chunk(np.int64(chunk), np.int64(n), np.int64(n_chunks), params, plan_times_s,
+                   plan_left, plan_right, plan_rows, peak, exit_mode, dt_s, overturn_roll_deg, out)
 
 
 @njit(error_model="numpy", fastmath={"contract"}, cache=True)
