@@ -220,7 +220,8 @@ def summary_text(study, grid, fixed, throttle_range, tolerance):
     near = _nearest_thesis_rows(envelope)
     if not near.empty:
         lines += ["", "Critical commanded axle speed [rpm] of the configuration nearest the thesis "
-                      "vehicle (CG 10 in above axle, k = 10 lbf/in):", ""]
+                      f"vehicle (CG {THESIS_CG_HEIGHT_ABOVE_AXLE_IN:g} in above axle, "
+                      f"k = {THESIS_TIRE_STIFFNESS_LBF_PER_IN:g} lbf/in):", ""]
         lines.append("| maneuver | CG [in] | k [lbf/in] | lift-off | first tire | lateral accel [g] | overturn |")
         lines.append("|---|---|---|---|---|---|---|")
         for maneuver, part in near.groupby("maneuver", sort=False):
@@ -289,7 +290,8 @@ def build_parser():
     parser.add_argument("--coarse-step", type=float, default=DEFAULT_COARSE_STEP, metavar="X",
                         help="spacing of the coarse scan (default: 0.1)")
     parser.add_argument("--tolerance", type=float, default=DEFAULT_TOLERANCE, metavar="X",
-                        help="half-width of the final bracket in throttle (default: 0.001 = 0.5 rpm)")
+                        help="half-width of the final bracket in throttle (default: 0.001, i.e. "
+                             "0.5 rpm of commanded axle speed with the thesis's 500 rpm motor)")
     parser.add_argument("--detail-maneuver", metavar="NAME",
                         help="maneuver of the thesis-style detail plots (default: lane_change)")
     parser.add_argument("--threads", type=int, metavar="N", help="Numba threads (default: all)")
