@@ -130,9 +130,7 @@ def trajectory(rollout, dt_s=THESIS_DT_S, every=10, overturn_roll_deg=DEFAULT_OV
     normal forces (lbf, positive pushing the vehicle up, 0 off the ground). The
     summary of the same run is in ``frame.attrs["summary"]`` (a dict).
     """
-    frames = trajectories([rollout], dt_s, every, overturn_roll_deg)
-    frame = frames[0]
-    return frame
+    return trajectories([rollout], dt_s, every, overturn_roll_deg)[0]
 
 
 def trajectories(rollouts, dt_s=THESIS_DT_S, every=10, overturn_roll_deg=DEFAULT_OVERTURN_ROLL_DEG):
@@ -150,10 +148,11 @@ def trajectories(rollouts, dt_s=THESIS_DT_S, every=10, overturn_roll_deg=DEFAULT
     run_trajectories(*packed.kernel_args(), float(dt_s), float(overturn_roll_deg), int(every),
                      out, traj, traj_rows)
     summary = pd.concat([rollout_inputs_frame(rollouts), summary_frame(out, packed, dt_s)], axis=1)
+    final = slice(layout.RESULT_INDEX["final_x_in"], layout.RESULT_INDEX["final_x_in"] + layout.N_STATES)
     frames = []
     for i in range(len(packed)):
         frame = pd.DataFrame(traj[i, : traj_rows[i]], columns=layout.TRAJ_NAMES)
         frame.attrs["summary"] = summary.iloc[i].to_dict()
-        frame.attrs["final_state"] = dict(zip(layout.RESULT_NAMES[-16:], out[i, -16:]))
+        frame.attrs["final_state"] = dict(zip(layout.RESULT_NAMES[final], out[i, final]))
         frames.append(frame)
     return frames
