@@ -36,9 +36,11 @@ import llvmlite  # noqa: E402
 import numba  # noqa: E402
 
 from kernels.reference import reference_rollout  # noqa: E402
-from kernels.stepping import steps_for  # noqa: E402
+from kernels.driver import steps_for  # noqa: E402
+from kernels.integrators import INTEGRATORS  # noqa: E402
+from kernels.models import VARIANTS  # noqa: E402
 from sweeper import Rollout, pack, plan_named, vehicle_parameters  # noqa: E402
-from sweeper.simulation import run_packed  # noqa: E402
+from sweeper.run.simulation import run_packed  # noqa: E402
 
 DT_S = 0.001
 PEAK_RANGE = (0.8, 1.0)
@@ -55,9 +57,10 @@ print(time.perf_counter() - start)
 """
 
 
-def work_unit(n, exit_at="never"):
+def work_unit(n, exit_at="never", model="thesis", integrator=None):
     peaks = np.linspace(*PEAK_RANGE, n) if n > 1 else np.array([0.9])
-    return pack([Rollout(MANEUVER, float(p), exit_at=exit_at) for p in peaks], DT_S)
+    return pack([Rollout(MANEUVER, float(p), exit_at=exit_at, model=model, integrator=integrator)
+                 for p in peaks], DT_S)
 
 
 def time_kernel(packed, n_threads, repeats):
@@ -148,6 +151,21 @@ def measure(quick):
         "time_fraction": exit_s / full_s,
     }
 
+    # every registered variant x integrator on the same work, 2 threads
+    n_pairs = 256 if quick else 1024
+    results["variants"] = []
+    for model in VARIANTS:
+        for method in INTEGRATORS:
+            packed = work_unit(n_pairs, model=model, integrator=method)
+            run_packed(work_unit(1, model=model, integrator=method))  # compile before timing
+            seconds, steps = time_kernel(packed, 2, repeats)
+            results["variants"].append({
+                "model": model, "integrator": method, "batch": n_pairs,
+                "rollouts_per_s_2t": n_pairs / seconds,
+                "ns_per_vehicle_step_per_core_2t": seconds * 2 / steps * 1e9,
+                "ns_per_derivative_evaluation_per_core_2t":
+                    seconds * 2 / steps / INTEGRATORS[method].stages * 1e9})
+
     results["machine"] = {
         "cpu_model": cpu_model(),
         "cpu_count": os.cpu_count(),
@@ -178,6 +196,16 @@ def print_table(results, out=sys.stdout):
               f"{row['ns_per_vehicle_step_per_core_2t']:>8.1f} {row['rollouts_per_s_1t']:>14.0f} "
               f"{row['rollouts_per_s_2t']:>9.0f} {row['speedup_2t_over_1t']:>6.2f} "
               f"{row['rollouts_per_s_2t'] * reference_s:>18.0f}", file=out)
+    print("model variant x integrator (batch "
+          f"{results['variants'][0]['batch']}, 2 threads, same work):", file=out)
+    print(f"{'model':>8} {'integrator':>20} {'rollouts/s':>11} {'ns/veh-step/core':>17} "
+          f"{'ns/derivative':>14} {'x thesis euler':>15}", file=out)
+    base = results["variants"][0]["ns_per_vehicle_step_per_core_2t"]
+    for row in results["variants"]:
+        print(f"{row['model']:>8} {row['integrator']:>20} {row['rollouts_per_s_2t']:>11.0f} "
+              f"{row['ns_per_vehicle_step_per_core_2t']:>17.1f} "
+              f"{row['ns_per_derivative_evaluation_per_core_2t']:>14.1f} "
+              f"{row['ns_per_vehicle_step_per_core_2t'] / base:>15.2f}", file=out)
     print(f"NumPy reference stepper: {reference_s:.3f} s per rollout "
           f"({1 / reference_s:.3f} rollouts/s, 1 core)", file=out)
     print(f"best kernel: {results['best_kernel_rollouts_per_s']:.0f} rollouts/s at batch "

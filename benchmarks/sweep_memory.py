@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from sweeper import Plan, run_sweep, sweep_spec
-from sweeper.storage import scan_folder
+from sweeper.sweeps.storage import scan_folder
 
 RESULTS = Path(__file__).resolve().parent / "results"
 

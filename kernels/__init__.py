@@ -17,20 +17,16 @@ import numba
 
 def _sources_digest():
     digest = hashlib.sha256()
-    for path in sorted(Path(__file__).parent.glob("*.py")):
+    root = Path(__file__).parent
+    for path in sorted(root.rglob("*.py")):
         if path.name == "reference.py":  # plain NumPy, nothing jitted
             continue
-        digest.update(path.name.encode())
+        digest.update(str(path.relative_to(root)).encode())
         digest.update(path.read_bytes())
     return digest.hexdigest()[:16]
 
 
 SOURCES_DIGEST = _sources_digest()
-
-MODEL_VARIANT = "thesis"
-"""The model these kernels compute: the faithful port of the listing (sixwh_main03.m), quirks kept."""
-INTEGRATOR = "explicit Euler"
-"""How they step it: y += yd dt over 0:dt:t_end, as the listing does."""
 
 if not os.environ.get("NUMBA_CACHE_DIR"):
     _cache_root = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache"))

@@ -18,10 +18,7 @@ left and right wheel speeds (rad/s).
 import numpy as np
 
 from .layout import GC_LBM_IN_PER_LBF_S2, TIRES
-from .stepping import steps_for
-
-W_SPIN_MIN_RPS = 0.0001
-"""sixwh_tire.m: below this wheel angular speed (rad/s) the rolling direction comes from the axle."""
+from .driver import steps_for
 
 KEEP_NAMES = ("tcL", "tcR", "TmotorL_inlbf", "TmotorR_inlbf", *(f"fz{tire}_lbf" for tire in TIRES))
 """The listing's ``keep`` row: throttles, motor torques (in*lbf), global z force of each tire (lbf)."""
@@ -132,6 +129,8 @@ def vehicle_arrays(params):
         "gravity": p["gravity_ips2"] * np.array([0.0, 0.0, 1.0]),
         # Octave's tand(x) is tan(x/180 * pi)
         "tan_slope": np.tan(p["ground_slope_deg"] / 180 * np.pi),
+        # sixwh_tire.m: below this |w| (rad/s) the rolling direction comes from the axle
+        "w_spin_min": p["wheel_spin_threshold_rad_per_s"],
     }
 
 
@@ -164,7 +163,7 @@ def tire_force(r_hub, rd_hub, w_wheel, u_axle, veh):
     if not Re < veh["R"]:
         return r_contact, np.zeros(3)
 
-    if np.linalg.norm(w_wheel) > W_SPIN_MIN_RPS:
+    if np.linalg.norm(w_wheel) > veh["w_spin_min"]:
         v_contact_wrt_hub = cross(w_wheel, rho)
         v_roll = np.linalg.norm(v_contact_wrt_hub)
     else:
@@ -296,42 +295,64 @@ def initial_state(params):
     return np.concatenate([rG, np.zeros(3), [0.0, 0.0], rdG, np.zeros(3), [0.0, 0.0]])
 
 
-def reference_rollout(params, plan, peak, dt_s=0.001, n_steps=None):
-    """Explicit Euler over the listing's time vector, one vehicle (sixwh_main03.m).
+def reference_rollout(params, plan, peak, dt_s=0.001, n_steps=None, integrator="euler"):
+    """One vehicle over the listing's time vector (sixwh_main03.m), with an integrator.
 
     Parameters
     ----------
     params : dict
-        {name: value} as returned by ``sweeper.vehicle.vehicle_parameters``.
-    plan : sweeper.maneuvers.Plan
+        {name: value} as returned by ``sweeper.model.vehicle.vehicle_parameters``.
+    plan : sweeper.model.maneuvers.Plan
         Throttle plan; its entries are fractions of ``peak``.
     peak : float
         Peak throttle (the listing's ``speed``).
     dt_s : float
-        Euler step, s.
+        Step, s.
     n_steps : int, optional
-        Number of steps; default ``kernels.stepping.steps_for(plan duration, dt_s)``,
+        Number of steps; default ``kernels.driver.steps_for(plan duration, dt_s)``,
         the length of the listing's ``0:dt:t_end``.
+    integrator : str
+        "euler" (the listing's y = y + yd dt), "semi_implicit_euler" (velocities
+        first, then positions from the new velocities) or "rk4" (classic Runge-Kutta,
+        stages at t, t + dt/2, t + dt/2, t + dt, the throttle read at each).
 
     Returns
     -------
     states : (n + 1, 16) array
-        ``states[0]`` is the initial state; ``states[i + 1]`` the state after the update
-        y = y + yd dt made at t_i = i dt (s).
+        ``states[0]`` is the initial state; ``states[i + 1]`` the state after the step
+        made at t_i = i dt (s).
     keep : (n, 10) array
-        The ``keep`` values of the derivative at t_i (see ``reference_derivative``).
+        The ``keep`` values of the derivative at (t_i, states[i]) (see ``reference_derivative``).
     """
     times, left, right = plan.as_arrays()
     n = steps_for(times[-1], dt_s) if n_steps is None else int(n_steps)
     veh = vehicle_arrays(params)
     throttle_left, throttle_right = left * peak, right * peak
+
+    def f(t, y):
+        return _derivative(t, y, veh, times, throttle_left, throttle_right)
+
     states = np.empty((n + 1, 16))
     keep = np.empty((n, len(KEEP_NAMES)))
     y = initial_state(params)
     states[0] = y
     for i in range(n):
         t = i * dt_s
-        yd, keep[i] = _derivative(t, y, veh, times, throttle_left, throttle_right)
-        y = y + yd * dt_s
+        k1, keep[i] = f(t, y)
+        if integrator == "euler":
+            y = y + k1 * dt_s
+        elif integrator == "semi_implicit_euler":
+            v = y[8:] + k1[8:] * dt_s
+            # position rates at the old positions and the new velocities
+            _, _, euler_rate = attitude(y[3:6], v[3:6])
+            q_rate = np.concatenate([v[0:3], euler_rate, v[6:8]])
+            y = np.concatenate([y[:8] + q_rate * dt_s, v])
+        elif integrator == "rk4":
+            k2, _ = f((i + 0.5) * dt_s, y + 0.5 * dt_s * k1)
+            k3, _ = f((i + 0.5) * dt_s, y + 0.5 * dt_s * k2)
+            k4, _ = f((i + 1.0) * dt_s, y + dt_s * k3)
+            y = y + dt_s / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        else:
+            raise ValueError(f"unknown integrator {integrator!r}")
         states[i + 1] = y
     return states, keep

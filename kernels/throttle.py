@@ -8,32 +8,34 @@ then evaluates ``slope * (t - t0) + y0``, the formula Octave's ``interp1`` uses.
 
 from numba import njit
 
-from .layout import C_T, LANES, S_SLOPE_L, S_SLOPE_R, S_T0, S_T1, S_Y0_L, S_Y0_R
+from .flags import FAST
+
+from .layout import CONTROL, LANES, SEGMENT
 
 
-@njit(inline="always", error_model="numpy", fastmath={"contract"})
+@njit(inline="always", **FAST)
 def load_segment(W, l, times_s, left, right, k, peak):
     """Make segment k (rows k, k+1 of the plan, values times peak) lane l's current one."""
     t0 = times_s[k]
     t1 = times_s[k + 1]
     y0_l = left[k] * peak
     y0_r = right[k] * peak
-    W[S_T0 * LANES + l] = t0
-    W[S_T1 * LANES + l] = t1
-    W[S_Y0_L * LANES + l] = y0_l
-    W[S_Y0_R * LANES + l] = y0_r
-    W[S_SLOPE_L * LANES + l] = (left[k + 1] * peak - y0_l) / (t1 - t0)
-    W[S_SLOPE_R * LANES + l] = (right[k + 1] * peak - y0_r) / (t1 - t0)
+    W[SEGMENT.t0_s * LANES + l] = t0
+    W[SEGMENT.t1_s * LANES + l] = t1
+    W[SEGMENT.left0 * LANES + l] = y0_l
+    W[SEGMENT.right0 * LANES + l] = y0_r
+    W[SEGMENT.left_per_s * LANES + l] = (left[k + 1] * peak - y0_l) / (t1 - t0)
+    W[SEGMENT.right_per_s * LANES + l] = (right[k + 1] * peak - y0_r) / (t1 - t0)
 
 
-@njit(inline="always", error_model="numpy", fastmath={"contract"})
+@njit(inline="always", **FAST)
 def advance_segments(W, segment, vehicles, plan_times_s, plan_left, plan_right, plan_rows, peak):
     """Move every occupied lane (vehicle index >= 0) to the plan segment holding its clock."""
     for l in range(LANES):
         v = vehicles[l]
         if v < 0:
             continue
-        t = W[C_T * LANES + l]
+        t = W[CONTROL.stage_t_s * LANES + l]
         k = segment[l]
         if k < plan_rows[v] - 2 and t >= plan_times_s[v, k + 1]:
             while k < plan_rows[v] - 2 and t >= plan_times_s[v, k + 1]:
@@ -42,10 +44,10 @@ def advance_segments(W, segment, vehicles, plan_times_s, plan_left, plan_right, 
             load_segment(W, l, plan_times_s[v], plan_left[v], plan_right[v], k, peak[v])
 
 
-@njit(inline="always", error_model="numpy", fastmath={"contract"})
+@njit(inline="always", **FAST)
 def throttle_at(W, l, t):
     """Left and right throttle of lane l at time t (s), dimensionless."""
-    dt_seg = t - W[S_T0 * LANES + l]
-    left = W[S_SLOPE_L * LANES + l] * dt_seg + W[S_Y0_L * LANES + l]
-    right = W[S_SLOPE_R * LANES + l] * dt_seg + W[S_Y0_R * LANES + l]
+    dt_seg = t - W[SEGMENT.t0_s * LANES + l]
+    left = W[SEGMENT.left_per_s * LANES + l] * dt_seg + W[SEGMENT.left0 * LANES + l]
+    right = W[SEGMENT.right_per_s * LANES + l] * dt_seg + W[SEGMENT.right0 * LANES + l]
     return left, right

@@ -11,6 +11,8 @@ import numpy as np
 
 from numba import njit
 
+from .flags import FAST
+
 _INV_PIO2 = 6.36619772367581382433e-01
 # pi/2 split in three 33-bit pieces (fdlibm __ieee754_rem_pio2 "medium" reduction).
 _PIO2_1 = 1.57079632673412561417e+00
@@ -33,7 +35,7 @@ _C5 = 2.08757232129817482790e-09
 _C6 = -1.13596475577881948265e-11
 
 
-@njit(inline="always", error_model="numpy", fastmath={"contract"})
+@njit(inline="always", **FAST)
 def sin_cos(x):
     """Return (sin x, cos x) for x in radians."""
     k = np.floor(x * _INV_PIO2 + 0.5)  # np.floor stays float; math.floor would return int64

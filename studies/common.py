@@ -6,10 +6,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from sweeper.maneuvers import load_plan, plan_named, plan_names
-from sweeper.search import Configuration
-from sweeper.thesis_vehicle import thesis_defaults
-from sweeper.vehicle import parameter_names
+from sweeper.analysis.search import Configuration
+from sweeper.model.maneuvers import load_plan, resolve_plan
+from sweeper.model.thesis_vehicle import thesis_defaults
+from sweeper.model.vehicle import parameter_names
 
 THESIS_CG_HEIGHT_ABOVE_AXLE_IN = -thesis_defaults()["cg_z_in"]  # z points down: G above the axles
 THESIS_TIRE_STIFFNESS_LBF_PER_IN = thesis_defaults()["tire_stiffness_lbf_per_in"]
@@ -45,16 +45,13 @@ def parse_assignment(text, option):
 
 
 def resolve_maneuver(text):
-    """A plan name (see ``sweeper.plan_names()``) or a path to a TOML/CSV plan file -> name or Plan."""
-    if text in plan_names():
-        return text
+    """A plan name (see ``sweeper.plan_names()``) or a path to a TOML/CSV plan file -> its Plan."""
     if text.lower().endswith((".toml", ".csv")):
         return load_plan(text)
     try:
-        plan_named(text)
-    except KeyError as err:
-        raise ValueError(f"{err.args[0]}; or give a .toml/.csv plan file") from None
-    return text
+        return resolve_plan(text)
+    except ValueError as err:
+        raise ValueError(f"{err}; or give a .toml/.csv plan file") from None
 
 
 def maneuver_label(maneuver):

@@ -1,7 +1,7 @@
 """The rollover envelope of the thesis vehicle: the speeds at which a tire lifts off and it overturns.
 
 For every configuration (maneuver x CG height above the axle x tire stiffness x any
-other swept parameter) a critical-throttle search (``sweeper.search``) finds the
+other swept parameter) a critical-throttle search (``sweeper.analysis.search``) finds the
 smallest peak throttle at which a tire leaves the ground and the smallest at which
 the vehicle overturns, to +-0.001 throttle (the thesis's convention: commanded axle
 speed = peak throttle x motor_no_load_speed_rpm, 500 rpm for the thesis vehicle, so
@@ -12,7 +12,7 @@ Writes into the output folder:
 - ``envelope.parquet``: one row per (configuration, event), the critical throttle and
   axle speed, the measured wheel speeds, forward speed and lateral acceleration at
   lift-off and the first tire to lift; nulls where the event did not happen in the
-  searched range (see ``sweeper.search`` for every column);
+  searched range (see ``sweeper.analysis.search`` for every column);
 - ``probes.parquet``: every rollout the search ran, with its summary;
 - ``figures/critical_speed_vs_cg.png``: critical axle speed against CG height, one
   line per tire stiffness, a panel per maneuver and event;
@@ -33,16 +33,16 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from sweeper.plots import (
+from sweeper.analysis.plots import (
     critical_speed_heatmap, critical_speed_vs_parameter, path_plot, throttle_and_wheel_speeds,
     tire_normal_forces,
 )
-from sweeper.rollout import Rollout
-from sweeper.search import (
+from sweeper.analysis.search import (
     DEFAULT_COARSE_STEP, DEFAULT_THROTTLE_RANGE, DEFAULT_TOLERANCE, EVENTS, find_critical_throttles,
 )
-from sweeper.simulation import trajectories
-from sweeper.thesis_vehicle import thesis_defaults
+from sweeper.model.rollout import Rollout
+from sweeper.model.thesis_vehicle import thesis_defaults
+from sweeper.run.simulation import trajectories
 
 from .common import (
     THESIS_CG_HEIGHT_ABOVE_AXLE_IN, THESIS_TIRE_STIFFNESS_LBF_PER_IN, format_rpm, grid_configurations,
@@ -94,7 +94,7 @@ def run_study(out_dir, maneuvers=DEFAULT_MANEUVERS, cg_heights_in=DEFAULT_CG_HEI
     fixed : dict, optional
         Parameters set for every configuration, name -> value.
     throttle_range, coarse_step, tolerance
-        Search settings (see ``sweeper.search.find_critical_throttles``).
+        Search settings (see ``sweeper.analysis.search.find_critical_throttles``).
     detail_maneuver : str or Plan, optional
         Maneuver of the thesis-style detail plots (default: lane_change if swept,
         else the first maneuver); the configuration is the one nearest the thesis

@@ -10,7 +10,7 @@ two circles:
 - ``steady_circle``: the driven side's throttle rises slowly (0 to the peak over
   40 s), the other side at zero, so the speed on the circle grows quasi-statically;
 - ``circle`` (Chapter 4): one side ramped up over 1 s and held, at the critical
-  throttle found by ``sweeper.search`` (lift-off may come in the ramps: dynamics).
+  throttle found by ``sweeper.analysis.search`` (lift-off may come in the ramps: dynamics).
 
 Writes ``ssf.parquet`` and ``ssf.csv`` (one row per circle x configuration),
 ``figures/ssf_lateral_accel.png`` and ``ssf_summary.md`` with a paragraph, computed
@@ -27,11 +27,11 @@ import numpy as np
 import pandas as pd
 
 from kernels.layout import TIRES
-from sweeper.plots import ssf_comparison
-from sweeper.rollout import Rollout
-from sweeper.search import Configuration, find_critical_throttles
-from sweeper.simulation import trajectories
-from sweeper.vehicle import vehicle_parameters
+from sweeper.analysis.plots import ssf_comparison
+from sweeper.analysis.search import Configuration, find_critical_throttles
+from sweeper.model.rollout import Rollout
+from sweeper.model.vehicle import vehicle_parameters
+from sweeper.run.simulation import trajectories
 
 from .common import output_folder, parse_values
 
@@ -109,7 +109,7 @@ def _describe_run(history, params, series, peak_throttle, plan_duration_s):
     accel = _lateral_accel_g(history, params["gravity_ips2"])
     row["max_lateral_accel_g"] = float(np.nanmax(accel[1:-1])) if accel.size > 2 else np.nan
     speed = np.hypot(history["xd_ips"].to_numpy(), history["yd_ips"].to_numpy())
-    yaw_rate = np.abs(history["wz_rps"].to_numpy())
+    yaw_rate = np.abs(history["wz_rad_per_s"].to_numpy())
     moving = yaw_rate > 0.1
     radius = np.where(moving, speed / np.where(moving, yaw_rate, 1.0), np.nan)
     row["min_turn_radius_in"] = float(np.nanmin(radius)) if moving.any() else np.nan

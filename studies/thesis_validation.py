@@ -24,10 +24,10 @@ from dataclasses import dataclass
 import pandas as pd
 
 from kernels.layout import TIRES
-from sweeper.rollout import Rollout
-from sweeper.search import Configuration, find_critical_throttles
-from sweeper.simulation import simulate
-from sweeper.thesis_vehicle import THESIS_RAMP_SLOPE_DEG, thesis_defaults
+from sweeper.analysis.search import Configuration, find_critical_throttles
+from sweeper.model.rollout import Rollout
+from sweeper.model.thesis_vehicle import THESIS_RAMP_SLOPE_DEG, thesis_defaults
+from sweeper.run.simulation import simulate
 
 from .common import output_folder
 

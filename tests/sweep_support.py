@@ -6,8 +6,8 @@ import signal
 import numpy as np
 import pandas as pd
 
-from sweeper.chunks import compute_chunk
-from sweeper.maneuvers import Plan
+from sweeper.model.maneuvers import Plan
+from sweeper.sweeps.chunks import compute_chunk
 
 SHORT_CUT = Plan("short_cut", (0.0, 0.15, 0.3), (0.0, 1.0, 1.0), (0.0, 1.0, 0.2),
                  "0.3 s: up over 0.15 s, then the right side cut to 0.2 of the peak")

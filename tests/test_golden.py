@@ -6,7 +6,6 @@ columns (throttle, motor torque, tire z forces) come from the derivative at t_i.
 """
 
 import numpy as np
-import pandas as pd
 import pytest
 
 from kernels.layout import TIRES
@@ -26,7 +25,8 @@ GOLDEN_RUNS = [
     ("plan03_sturn_s1.02_k10_cgz-10_flat.csv", "lane_change", 1.02),
 ]
 STATE_COLUMNS = ["x_in", "y_in", "z_in", "roll_rad", "pitch_rad", "yaw_rad", "thL_rad", "thR_rad",
-                 "xd_ips", "yd_ips", "zd_ips", "wx_rps", "wy_rps", "wz_rps", "thdL_rps", "thdR_rps"]
+                 "xd_ips", "yd_ips", "zd_ips", "wx_rad_per_s", "wy_rad_per_s", "wz_rad_per_s",
+                 "thdL_rad_per_s", "thdR_rad_per_s"]
 
 
 def run_full_resolution(maneuver, peak):
@@ -35,9 +35,9 @@ def run_full_resolution(maneuver, peak):
 
 
 @pytest.fixture(scope="module", params=GOLDEN_RUNS, ids=[r[1] for r in GOLDEN_RUNS])
-def golden_case(request, golden_dir):
+def golden_case(request, read_golden):
     filename, maneuver, peak = request.param
-    golden = pd.read_csv(golden_dir / filename)
+    golden = read_golden(filename)
     history, final_state = run_full_resolution(maneuver, peak)
     step = np.rint(golden["t"].to_numpy() / 0.001).astype(int)
     return golden, history, final_state, step

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from sweeper import Rollout, simulate, trajectory
-from sweeper.maneuvers import (
+from sweeper.model.maneuvers import (
     LISTING_PLANS, NAMED_PLANS, STUDY_PLANS, THESIS_TEXT_PLANS, Plan, load_plan, plan_named, plan_names,
 )
 

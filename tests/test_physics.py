@@ -16,13 +16,16 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from kernels.layout import LANES, RESULT_INDEX, TIRES, TRAJ_NAMES
+from kernels.layout import LANES, TIRES
+from kernels.models import variant
 from kernels.reference import initial_state, reference_derivative
 from sweeper import (LISTING_PLANS, Plan, Rollout, pack, plan_named, simulate, trajectory,
                      vehicle_parameters)
-from sweeper.simulation import SUMMARY_COLUMNS, run_packed
+from sweeper.run.simulation import SUMMARY_COLUMNS, run_packed
 
 DT_S = 0.001
+RESULT_INDEX = {name: i for i, name in enumerate(variant("thesis").result_names)}
+TRAJ_NAMES = variant("thesis").trajectory_names
 MIRROR_RTOL = MIRROR_ATOL = 1e-8  # mirrored runs differ only by the order of the tire sums (~1e-13)
 
 
@@ -79,9 +82,9 @@ def test_thesis_vehicle_at_rest_is_exactly_balanced():
 
 # ---- mirror symmetry -------------------------------------------------------------------
 
-FLIPPED = {"y_in", "roll_rad", "yaw_rad", "yd_ips", "wx_rps", "wz_rps"}
+FLIPPED = {"y_in", "roll_rad", "yaw_rad", "yd_ips", "wx_rad_per_s", "wz_rad_per_s"}
 SWAPPED = {
-    "thL_rad": "thR_rad", "thdL_rps": "thdR_rps", "throttle_left": "throttle_right",
+    "thL_rad": "thR_rad", "thdL_rad_per_s": "thdR_rad_per_s", "throttle_left": "throttle_right",
     "motor_torque_left_in_lbf": "motor_torque_right_in_lbf",
     **{f"normal_force_{a}_lbf": f"normal_force_{b}_lbf" for a, b in zip(TIRES[:3], TIRES[3:])},
 }

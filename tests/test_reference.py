@@ -8,20 +8,21 @@ The two differ only by rounding, so the tolerance is tight.
 """
 
 import numpy as np
-import pandas as pd
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from kernels.layout import TIRES, TRAJ_NAMES
+from kernels.layout import TIRES
+from kernels.models import variant
 from kernels.reference import KEEP_NAMES, initial_state, reference_derivative, reference_rollout
-from kernels.stepping import steps_for
+from kernels.driver import steps_for
 from sweeper import Plan, Rollout, plan_named, trajectory, vehicle_parameters
 
 DT_S = 0.001
 GOLDEN_TOL = 1e-6  # the issue's tolerance; the reference agrees to 5e-10, the CSV's 12 digits
 KERNEL_RTOL = KERNEL_ATOL = 1e-8  # the kernel and the reference agree to ~1e-12
 
+TRAJ_NAMES = variant("thesis").trajectory_names
 STATE_COLUMNS = list(TRAJ_NAMES[1:17])
 GOLDEN_KEEP_COLUMNS = ["tcL", "tcR", "TmotorL_inlbf", "TmotorR_inlbf", *(f"fz{tire}" for tire in TIRES)]
 KERNEL_KEEP_COLUMNS = ["throttle_left", "throttle_right", "motor_torque_left_in_lbf",
@@ -39,13 +40,13 @@ GOLDEN_RUNS = [
 
 
 @pytest.fixture(scope="module", params=GOLDEN_RUNS, ids=[run[1] for run in GOLDEN_RUNS])
-def golden_run(request, golden_dir):
+def golden_run(request, read_golden):
     """(golden frame, reference states, reference keep, step index of each golden row, rows
     compared tightly). Golden README: the row for t_i holds the state after the update made
     at t_i and the keep values of the derivative at t_i; after an overturn the body falls
     through the ground, so states and forces are compared tightly only before it."""
     filename, maneuver, peak = request.param
-    golden = pd.read_csv(golden_dir / filename)
+    golden = read_golden(filename)
     states, keep = reference_rollout(vehicle_parameters(), plan_named(maneuver), peak, DT_S)
     step = np.rint(golden["t"].to_numpy() / DT_S).astype(int)
     overturned = np.flatnonzero(np.abs(golden["roll_rad"].to_numpy()) > np.pi / 2)

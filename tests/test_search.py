@@ -5,10 +5,13 @@ import pandas as pd
 import pyarrow.parquet as pq
 import pytest
 
-import sweeper.search as search
+import sweeper.analysis.search as search
 from kernels import layout
+from kernels.models import variant
 from sweeper import Rollout, simulate
-from sweeper.search import Configuration, bisection_rounds, coarse_throttles, find_critical_throttles
+from sweeper.analysis.search import (
+    Configuration, bisection_rounds, coarse_throttles, find_critical_throttles,
+)
 
 TOL = 0.001
 
@@ -118,10 +121,11 @@ def fake_runner(event_between):
     low, high = event_between
 
     def run(packed, dt_s, overturn_roll_deg, n_threads=None):
-        out = np.full((len(packed), layout.N_RESULTS), np.nan)
+        names = variant(packed.model).result_names
+        out = np.full((len(packed), len(names)), np.nan)
         event = (packed.peak >= low) & (packed.peak <= high)
-        col = layout.RESULT_INDEX
-        out[:, col["status_code"]] = np.where(event, layout.STATUS_OVERTURNED, layout.STATUS_FINISHED)
+        col = {name: i for i, name in enumerate(names)}
+        out[:, col["status_code"]] = np.where(event, layout.STATUS.overturned, layout.STATUS.finished)
         out[:, col["steps_taken"]] = np.where(event, 1000, 6001)
         out[:, col["first_liftoff_time_s"]] = np.where(event, 1.0, np.nan)
         out[:, col["first_liftoff_tire_index"]] = np.where(event, 5, np.nan)

@@ -4,11 +4,15 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from kernels.layout import BLOCK_SIZE, N_RESULTS, RESULT_INDEX
-from kernels.stepping import aligned_work_array, run_batch
+from kernels import driver
+from kernels.driver import aligned_work_array
+from kernels.models import variant
 from sweeper import Rollout, pack, simulate
 
 DT_S = 0.001
+THESIS = variant("thesis")
+RESULT_INDEX = {name: i for i, name in enumerate(THESIS.result_names)}
+BLOCK_SIZE = THESIS.n_rows * 16
 
 
 def mixed_batch():
@@ -27,8 +31,7 @@ def mixed_results():
     packed = mixed_batch()
     by_chunks = {}
     for n_chunks in (1, 2, 3, 16):
-        out = np.full((len(packed), N_RESULTS), np.nan)
-        run_batch(*packed.kernel_args(), DT_S, 90.0, out, n_chunks)
+        out, _, _ = driver.run("thesis", "euler", *packed.kernel_args(), DT_S, 90.0, n_chunks=n_chunks)
         by_chunks[n_chunks] = out
     return packed, by_chunks
 
@@ -45,9 +48,8 @@ def test_a_lane_refilled_after_an_early_exit_starts_from_scratch(mixed_results):
     packed, by_chunks = mixed_results
     out = by_chunks[1]
     for v in (0, 5, 17, 36):
-        alone = np.full((1, N_RESULTS), np.nan)
         args = [a[v: v + 1] for a in packed.kernel_args()]
-        run_batch(*args, DT_S, 90.0, alone, 1)
+        alone, _, _ = driver.run("thesis", "euler", *args, DT_S, 90.0, n_chunks=1)
         assert np.array_equal(alone[0], out[v], equal_nan=True), f"vehicle {v}"
 
 
@@ -64,7 +66,7 @@ def test_early_exits_end_at_their_event(mixed_results):
 
 def test_work_array_is_aligned_to_a_cache_line():
     for _ in range(20):
-        work = aligned_work_array()
+        work = aligned_work_array(BLOCK_SIZE)
         assert work.size == BLOCK_SIZE
         assert work.ctypes.data % 64 == 0
         assert not work.any()

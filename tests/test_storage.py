@@ -10,7 +10,7 @@ import pytest
 import kernels
 from sweeper import RESULT_COLUMNS, load_results, run_sweep, sweep_spec, thesis_defaults
 from sweeper.cli import main as cli_main
-from sweeper.storage import METADATA_KEY, SweepFolderError, scan_folder
+from sweeper.sweeps.storage import METADATA_KEY, SweepFolderError, scan_folder
 from sweep_support import SMALL_GRID, SMALL_SETTINGS, assert_bit_identical
 
 PARTS = ["part-000000000000-000000000016.parquet", "part-000000000016-000000000032.parquet",
@@ -51,7 +51,7 @@ def test_metadata_holds_spec_defaults_model_and_versions(complete):
     assert metadata["spec"]["name"] == "small"
     assert metadata["vehicle_defaults"] == thesis_defaults()
     assert metadata["model_variant"].startswith("thesis")
-    assert metadata["integrator"] == "explicit Euler"
+    assert metadata["model_variant"] == "thesis" and metadata["integrator"] == "euler"
     assert metadata["dt_s"] == 0.001 and metadata["overturn_roll_deg"] == 90.0
     assert metadata["package_version"] == "0.1.0"
     assert metadata["kernel_sources_digest"] == kernels.SOURCES_DIGEST
@@ -114,9 +114,15 @@ def test_resume_with_another_chunk_size_fills_only_the_gap(copy, complete):
 
 def test_another_spec_is_refused_unless_overwrite(copy):
     before = {p.name: p.stat().st_mtime_ns for p in copy.iterdir()}
-    other = small_spec(dt_s=0.0005, name="other")
+    renamed = small_spec(name="other", overturn_roll_deg=80.0)
     with pytest.raises(SweepFolderError, match=r"holds results of another spec \('small'.*'other'.*--overwrite"):
+        run_sweep(renamed, copy, n_jobs=1)
+    other = small_spec(dt_s=0.0005, name="other")
+    with pytest.raises(SweepFolderError, match=r"computed with dt_s 0.001; this sweep uses 0.0005\. Use --overwrite"):
         run_sweep(other, copy, n_jobs=1)
+    rk4 = small_spec(integrator="rk4")
+    with pytest.raises(SweepFolderError, match=r"computed with integrator 'euler'; this sweep uses 'rk4'"):
+        run_sweep(rk4, copy, n_jobs=1)
     assert {p.name: p.stat().st_mtime_ns for p in copy.iterdir()} == before
     run_sweep(other, copy, n_jobs=1, overwrite=True)
     table, metadata = load_results(copy)
@@ -144,7 +150,7 @@ def test_info_reports_counts_statuses_and_spec(copy, capsys):
     assert cli_main(["info", str(copy)]) == 0
     text = capsys.readouterr().out
     assert "36 in the spec, 32 done (88.9%), 4 missing" in text
-    assert "spec hash" in text and "explicit Euler" in text and '"short_cut"' in text
+    assert "spec hash" in text and "euler" in text and '"short_cut"' in text
     assert cli_main(["info", str(copy), "--json"]) == 0
     info = json.loads(capsys.readouterr().out)
     assert info["n_done"] == 32 and sum(info["status_counts"].values()) == 32

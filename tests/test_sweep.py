@@ -9,18 +9,18 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from kernels.layout import PARAM_NAMES
+from sweeper.model.vehicle import PARAM_NAMES
 from sweeper import RESULT_COLUMNS, SUMMARY_COLUMNS, Rollout, simulate, sweep
-from sweeper.chunks import ChunkFailed
-from sweeper.progress import SweepProgress
-from sweeper.sweeping import WorkerDied, chunk_ranges, run_sweep
-from sweeper.spec import sweep_spec
-from sweeper.storage import load_results
+from sweeper.run.progress import SweepProgress
+from sweeper.sweeps.chunks import ChunkFailed
+from sweeper.sweeps.spec import sweep_spec
+from sweeper.sweeps.storage import load_results
+from sweeper.sweeps.sweeping import WorkerDied, chunk_ranges, run_sweep
 from sweep_support import (SHORT_CUT, SMALL_GRID, SMALL_SETTINGS, assert_bit_identical,
                            failing_compute, kill_at_second_chunk)
 
 DOCS = Path(__file__).resolve().parents[1] / "docs" / "sweep_spec.md"
-sweep_module = importlib.import_module("sweeper.sweeping")
+sweep_module = importlib.import_module("sweeper.sweeps.sweeping")
 
 
 @pytest.fixture(scope="module")
@@ -31,7 +31,8 @@ def reference():
 
 def test_grid_gives_the_product_in_canonical_order_with_fixed_columns(reference):
     assert list(reference.columns) == list(RESULT_COLUMNS)
-    assert list(reference.columns[4:4 + len(PARAM_NAMES)]) == list(PARAM_NAMES)
+    assert list(reference.columns[4:7]) == ["model", "integrator", "dt_s"]
+    assert list(reference.columns[7:7 + len(PARAM_NAMES)]) == list(PARAM_NAMES)
     assert len(reference) == 2 * 3 * 2 * 3
     assert reference["rollout_id"].tolist() == list(range(len(reference)))
     # sorted by maneuver name, then peak, then parameters in PARAM_NAMES order (cg_z before stiffness)
@@ -111,7 +112,7 @@ def test_a_diverging_vehicle_is_a_row_with_status_diverged():
     ({"grid": {}}, r"the spec defines no rollouts"),
     ({"rollouts": pd.DataFrame({"maneuver": [], "peak_throttle": []})}, r"rollouts table is empty"),
     ({"grid": {"maneuver": ["jturn", "zigzag"], "peak_throttle": [0.9]}},
-     r"grid axis 'maneuver', entry 1: unknown maneuver 'zigzag'; known: .*jturn"),
+     r"unknown maneuver 'zigzag'; known: .*jturn.* \(grid axis 'maneuver', entry 1\)"),
     ({"grid": {"maneuver": ["jturn"], "peak_throttle": [0.9, 0.9]}}, r"'peak_throttle' lists 0\.9 twice"),
     ({"grid": {"maneuver": ["jturn"], "peak_throttle": [0.9], "cg_z_in": [-10.0],
                "cg_height_above_axle_in": [10.0]}}, r"'cg_z_in' and 'cg_height_above_axle_in' both set 'cg_z_in'"),
@@ -155,7 +156,7 @@ def test_chunks_are_cut_at_multiples_of_the_size():
 
 def test_every_column_is_documented():
     text = DOCS.read_text()
-    for name in RESULT_COLUMNS[:4] + tuple(SUMMARY_COLUMNS):
+    for name in RESULT_COLUMNS[:7] + tuple(SUMMARY_COLUMNS):
         pattern = re.sub(r"_(LF|LM|LA|RF|RM|RA)_", "_{LF", name)
         assert name in text or pattern.split("{")[0] + "{" in text, name
 

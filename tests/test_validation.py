@@ -15,7 +15,7 @@ from sweeper import Plan, Rollout, parameter_names, simulate, trajectory, vehicl
 from sweeper.cli import main
 
 # the package re-exports the function simulate under the module's name
-simulate_module = importlib.import_module("sweeper.simulation")
+simulate_module = importlib.import_module("sweeper.run.simulation")
 
 GOOD = Rollout("jturn", 0.9)
 SHORT_PLAN = Plan("short", (0.0, 0.2, 0.5), (0.0, 1.0, 1.0), (0.0, 1.0, 0.5))
@@ -26,8 +26,7 @@ def kernels_must_not_run(monkeypatch):
     """Replace the batch kernels by ones that fail the test if they are ever called."""
     def refuse(*args):
         pytest.fail("a kernel ran on input that should have been rejected")
-    monkeypatch.setattr(simulate_module, "run_batch", refuse)
-    monkeypatch.setattr(simulate_module, "run_trajectories", refuse)
+    monkeypatch.setattr(simulate_module.driver, "run_batch", refuse)
 
 
 def assert_rejected(rollouts, *fragments, dt_s=0.001):

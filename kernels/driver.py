@@ -1,0 +1,265 @@
+"""The batch driver: steps a batch of vehicles in lane blocks, with any registered model
+variant and integrator (listing ``sixwh_main03.m`` for `thesis` with `euler`).
+
+Each vehicle has its own parameter row, throttle plan and peak throttle. A block of
+``LANES`` lanes steps through one work array, each lane on its own clock. A lane stops
+when its plan ends, when its state turns non-finite, or at the event its exit mode
+names; its summary is then written out and the lane takes the next vehicle of its
+chunk, so early exits free work instead of idling. Lanes without a vehicle hold a
+stopped copy of one, so every vehicle is computed by the same instructions wherever
+it sits in the batch: results do not depend on position, batch size or threads.
+
+One loop serves summaries and trajectories: with ``record_every`` > 0 it also records
+every ``record_every``-th step of each vehicle.
+"""
+
+import math
+
+import numba
+import numpy as np
+from numba import njit, prange
+
+from .dispatch import derivative, init_variant_lane, variant_sizes
+from .events import event_stops, finish_summary, record_events, reset_summary
+from .flags import EXACT, FAST
+from .integrators import integrator, integrator_step, non_finite
+from .models import variant
+from .layout import (
+    CONTROL, LANES, STAGE_START, STATE, SUMMARY, TRAJ_OUTPUTS,
+)
+from .throttle import advance_segments, load_segment
+
+CHUNKS_PER_THREAD = 2
+"""Chunks a batch is dealt into per Numba thread: two or more per thread balance the
+load; fewer, longer chunks waste less at each chunk's end."""
+
+_RAD_TO_DEG = 180.0 / math.pi
+
+
+def chunks_for(n_threads):
+    """Chunks to deal a batch into for n_threads threads (the scheduling policy)."""
+    return CHUNKS_PER_THREAD * max(1, int(n_threads))
+
+
+@njit(**EXACT)
+def steps_for(t_end_s, dt_s):
+    """Number of steps over 0:dt:t_end (the listing's time vector), as Octave counts it."""
+    return int(math.floor(t_end_s / dt_s * (1.0 + 4.0 * 2.220446049250313e-16))) + 1
+
+
+@njit(**EXACT)
+def aligned_work_array(size):
+    """A zeroed float64 work array of size values whose data starts on a 64-byte boundary.
+
+    Numba aligns allocations to less than a 512-bit vector; a misaligned block splits
+    every vector load across cache lines and costs about a third more time per step.
+    """
+    buffer = np.zeros(size + 8)
+    skip = (8 - (buffer.ctypes.data // 8) % 8) % 8
+    return buffer[skip: skip + size]
+
+
+@njit(**EXACT)
+def _init_lane(W, l, v, segment, params, plan_times_s, plan_left, plan_right, plan_rows, peak,
+               exit_mode, dt_s, overturn_roll_deg, active, model):
+    """Put vehicle v in lane l: parameters, derived constants, initial state, empty summary."""
+    n_rows, _, _ = variant_sizes(model)
+    for row in range(n_rows):
+        W[row * LANES + l] = 0.0
+    init_variant_lane(W, l, params[v], model)
+    segment[l] = 0
+    load_segment(W, l, plan_times_s[v], plan_left[v], plan_right[v], 0, peak[v])
+    W[CONTROL.active * LANES + l] = 1.0 if active else 0.0
+    W[CONTROL.n_steps * LANES + l] = steps_for(plan_times_s[v, plan_rows[v] - 1], dt_s)
+    W[CONTROL.exit_mode * LANES + l] = exit_mode[v]
+    W[CONTROL.overturn_rad * LANES + l] = overturn_roll_deg / _RAD_TO_DEG
+    reset_summary(W, l)
+
+
+@njit(inline="always", **FAST)
+def _commit(W, W_bits, dt_s, n_states, refused):
+    """Refuse each active lane's new state if it is not finite (restore the step's start
+    and flag the lane diverged), advance the clocks, apply the stopping rules.
+
+    A stopped lane's state may go on changing: nothing reads it until the lane is
+    refilled, and it cannot affect its neighbours.
+    """
+    any_refused = False
+    for l in range(LANES):
+        bad = False
+        for i in range(n_states):
+            bad |= non_finite(W_bits, STATE + i, l)
+        active = W[CONTROL.active * LANES + l] != 0.0
+        refuse = active & bad
+        refused[l] = refuse
+        any_refused |= refuse
+        commit = active & (not bad)
+        distance = W[SUMMARY.distance_travelled_in * LANES + l]
+        W[SUMMARY.distance_travelled_in * LANES + l] = (
+            distance + W[CONTROL.step_distance_in * LANES + l] if commit else distance)
+        committed = W[SUMMARY.steps_taken * LANES + l]
+        W[SUMMARY.steps_taken * LANES + l] = committed + 1.0 if commit else committed
+        step = W[CONTROL.step * LANES + l]
+        steps = step + 1.0 if active else step
+        W[CONTROL.step * LANES + l] = steps
+        W[CONTROL.t_s * LANES + l] = steps * dt_s
+        W[CONTROL.stage_t_s * LANES + l] = steps * dt_s
+        was_diverged = W[CONTROL.diverged * LANES + l]
+        W[CONTROL.diverged * LANES + l] = 1.0 if refuse else was_diverged
+        stop = refuse | (steps >= W[CONTROL.n_steps * LANES + l]) | event_stops(W, l)
+        was_active = W[CONTROL.active * LANES + l]
+        W[CONTROL.active * LANES + l] = 0.0 if stop else was_active
+    if any_refused:  # rare: a lane diverged this step; freeze it at its last finite state
+        for l in range(LANES):
+            if refused[l]:
+                for i in range(n_states):
+                    W[(STATE + i) * LANES + l] = W[(STAGE_START + i) * LANES + l]
+
+
+@njit(**EXACT)
+def _finish_lane(W, l, out_row, n_states):
+    """Copy lane l's summary and final state into out_row (the variant's result_names)."""
+    finish_summary(W, l, out_row)
+    for i in range(n_states):
+        out_row[len(SUMMARY) + i] = W[(STATE + i) * LANES + l]
+
+
+@njit(inline="always", **FAST)
+def _record_trajectories(W, vehicles, record_every, n_states, traj, traj_rows):
+    """Record the state at each lane's clock, and the outputs there, every record_every-th
+    step and at the lane's last step."""
+    for l in range(LANES):
+        v = vehicles[l]
+        if v < 0 or W[CONTROL.active * LANES + l] == 0.0:
+            continue
+        step = W[CONTROL.step * LANES + l]
+        last = step + 1.0 >= W[CONTROL.n_steps * LANES + l]
+        r = traj_rows[v]
+        if (int(step) % record_every == 0 or last) and r < traj.shape[1]:
+            row = traj[v, r]
+            row[0] = W[CONTROL.t_s * LANES + l]
+            for i in range(n_states):
+                row[1 + i] = W[(STATE + i) * LANES + l]
+            for k in range(len(TRAJ_OUTPUTS)):
+                row[1 + n_states + k] = W[TRAJ_OUTPUTS[k] * LANES + l]
+            traj_rows[v] = r + 1
+
+
+@njit(**FAST)
+def _run_chunk(first, stop, stride, model, integrator, params, plan_times_s, plan_left,
+               plan_right, plan_rows, peak, exit_mode, dt_s, overturn_roll_deg, record_every,
+               out, traj, traj_rows):
+    """Simulate vehicles first, first + stride, ... (< stop) through one lane block,
+    refilling lanes as they stop."""
+    n_rows, n_states, _ = variant_sizes(model)
+    W = aligned_work_array(n_rows * LANES)
+    W_bits = W.view(np.int64)
+    refused = np.zeros(LANES, dtype=np.bool_)
+    segment = np.zeros(LANES, dtype=np.int64)
+    vehicles = np.full(LANES, -1, dtype=np.int64)
+    waiting = first
+    for l in range(LANES):
+        if waiting < stop:
+            vehicles[l] = waiting
+            traj_rows[waiting] = 0
+            waiting += stride
+        _init_lane(W, l, vehicles[l] if vehicles[l] >= 0 else first, segment, params,
+                   plan_times_s, plan_left, plan_right, plan_rows, peak, exit_mode, dt_s,
+                   overturn_roll_deg, vehicles[l] >= 0, model)
+    running = True
+    while running:
+        advance_segments(W, segment, vehicles, plan_times_s, plan_left, plan_right, plan_rows, peak)
+        derivative(W, model)
+        record_events(W, dt_s)
+        if record_every > 0:
+            _record_trajectories(W, vehicles, record_every, n_states, traj, traj_rows)
+        integrator_step(W, dt_s, model, integrator, segment, vehicles, plan_times_s, plan_left,
+                        plan_right, plan_rows, peak)
+        _commit(W, W_bits, dt_s, n_states, refused)
+        running = False
+        for l in range(LANES):
+            if W[CONTROL.active * LANES + l] == 0.0 and vehicles[l] >= 0:
+                _finish_lane(W, l, out[vehicles[l]], n_states)
+                vehicles[l] = -1
+                if waiting < stop:
+                    vehicles[l] = waiting
+                    traj_rows[waiting] = 0
+                    waiting += stride
+                    _init_lane(W, l, vehicles[l], segment, params, plan_times_s, plan_left,
+                               plan_right, plan_rows, peak, exit_mode, dt_s, overturn_roll_deg,
+                               True, model)
+            running = running or vehicles[l] >= 0
+
+
+@njit(parallel=True, cache=True, **EXACT)
+def run_batch(model, integrator, params, plan_times_s, plan_left, plan_right, plan_rows, peak,
+              exit_mode, dt_s, overturn_roll_deg, record_every, out, traj, traj_rows, n_chunks):
+    """Simulate a batch of vehicles: one summary row per vehicle into out, and trajectories.
+
+    Parameters
+    ----------
+    model, integrator : int
+        Codes of the registered model variant and integrator (``kernels.models``,
+        ``kernels.integrators``); each pair compiles (and caches) once.
+    params : (N, n_params) float64
+        One parameter row per vehicle, in the variant's ``param_names`` order and units.
+    plan_times_s, plan_left, plan_right : (N, P) float64
+        Throttle plan tables: breakpoint times (s, from 0, increasing) and left/right
+        throttle at each, as fractions of the peak; rows past ``plan_rows`` are ignored.
+    plan_rows : (N,) int64
+        Number of breakpoints of each plan (at least 2).
+    peak : (N,) float64
+        Peak throttle multiplying each plan's entries (the listing's ``speed``).
+    exit_mode : (N,) int64
+        ``layout.EXIT`` code of each vehicle.
+    dt_s : float
+        Step, s.
+    overturn_roll_deg : float
+        |roll| beyond which a vehicle counts as overturned, deg.
+    record_every : int
+        0: no trajectories. k > 0: record steps 0, k, 2k, ... and each vehicle's last
+        step into traj (N, R, len(variant.trajectory_names)): time (s), the state at that
+        time, and the throttles, motor torques (in*lbf) and tire normal forces (lbf) the
+        derivative computed from it; traj_rows (N,) receives how many rows were written.
+    out : (N, len(variant.result_names)) float64
+        Receives the summaries.
+    n_chunks : int
+        Chunks the batch is dealt into (vehicle v to chunk v mod n_chunks, so a sorted
+        batch spreads evenly) and run in parallel, each through one lane block; at most
+        one chunk per 16 vehicles. A vehicle's row is the same whatever the chunking.
+    """
+    numba.literally(model)
+    numba.literally(integrator)
+    n = params.shape[0]
+    n_chunks = max(1, min((n + LANES - 1) // LANES, n_chunks))
+    for chunk in prange(n_chunks):
+        # prange's index may be unsigned; int64 keeps the lane bookkeeping integral
+        _run_chunk(np.int64(chunk), np.int64(n), np.int64(n_chunks), model, integrator, params,
+                   plan_times_s, plan_left, plan_right, plan_rows, peak, exit_mode, dt_s,
+                   overturn_roll_deg, record_every, out, traj, traj_rows)
+
+
+def run(model, integrator_name, params, plan_times_s, plan_left, plan_right, plan_rows, peak,
+        exit_mode, dt_s, overturn_roll_deg, record_every=0, max_records=0, n_chunks=None):
+    """Run a packed batch with the named model variant and integrator (see ``run_batch``).
+
+    Returns ``out`` (N, len(result_names)) and, with ``record_every`` > 0, ``traj``
+    (N, max_records, len(trajectory_names)) and ``traj_rows`` (N,); otherwise those are
+    empty. ``n_chunks`` defaults to ``chunks_for`` the current Numba threads.
+    """
+    entry = variant(model)
+    method = integrator(integrator_name)
+    n = params.shape[0]
+    if params.ndim != 2 or params.shape[1] != len(entry.parameters):
+        raise ValueError(f"params must be (N, {len(entry.parameters)}) for model {model!r}, "
+                         f"got {params.shape}")
+    out = np.full((n, len(entry.result_names)), np.nan)
+    records = max_records if record_every > 0 else 0
+    traj = np.full((n, records, len(entry.trajectory_names)), np.nan)
+    traj_rows = np.zeros(n, dtype=np.int64)
+    if n_chunks is None:
+        n_chunks = chunks_for(numba.get_num_threads())
+    run_batch(entry.code, method.code, params, plan_times_s, plan_left, plan_right, plan_rows,
+              peak, exit_mode, float(dt_s), float(overturn_roll_deg), int(record_every), out,
+              traj, traj_rows, int(n_chunks))
+    return out, traj, traj_rows

@@ -1,0 +1,162 @@
+"""Integrators: a registry of one-step methods over a lane block's state rows.
+
+Each takes the block from the state at the step's start (rows ``STATE``, with the
+rates there already in rows ``RATE`` and the clock in ``CONTROL.t_s``) to the
+candidate state after one step of dt, keeping the start in rows ``STAGE_START`` so
+the driver can refuse a non-finite result. Throttle plans and the clock are
+evaluated at each stage's own time. Adding an integrator is one kernel here and one
+entry in ``INTEGRATORS``.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit, types
+from numba.extending import overload
+
+from .dispatch import derivative, position_rates, variant_sizes
+from .flags import FAST
+from .layout import CONTROL, LANES, RATE, STAGE_START, STAGE_SUM, STATE
+from .throttle import advance_segments
+
+
+@njit(inline="always", **FAST)
+def euler_step(W, dt_s, model, segment, vehicles, plan_times_s, plan_left, plan_right, plan_rows,
+               peak):
+    """Explicit Euler, order 1: y += f(t, y) dt (the listing's update)."""
+    _, n_states, _ = variant_sizes(model)
+    # lanes outer, states inner: the state loop has a constant trip count and unrolls,
+    # so the lane loop vectorizes with constant row offsets
+    for l in range(LANES):
+        for i in range(n_states):
+            old = W[(STATE + i) * LANES + l]
+            W[(STAGE_START + i) * LANES + l] = old
+            W[(STATE + i) * LANES + l] = old + W[(RATE + i) * LANES + l] * dt_s
+
+
+@njit(inline="always", **FAST)
+def semi_implicit_euler_step(W, dt_s, model, segment, vehicles, plan_times_s, plan_left,
+                             plan_right, plan_rows, peak):
+    """Semi-implicit (symplectic) Euler, order 1: the velocities first, v += a(t, q, v) dt,
+    then the positions from the new velocities, q += qdot(q, v_new) dt."""
+    _, n_states, n_positions = variant_sizes(model)
+    for l in range(LANES):
+        for i in range(n_states):
+            W[(STAGE_START + i) * LANES + l] = W[(STATE + i) * LANES + l]
+        for i in range(n_positions, n_states):
+            W[(STATE + i) * LANES + l] += W[(RATE + i) * LANES + l] * dt_s
+    position_rates(W, model)
+    for l in range(LANES):
+        for i in range(n_positions):
+            W[(STATE + i) * LANES + l] += W[(RATE + i) * LANES + l] * dt_s
+
+
+@njit(inline="always", **FAST)
+def _set_stage_time(W, dt_s, fraction):
+    for l in range(LANES):
+        W[CONTROL.stage_t_s * LANES + l] = (W[CONTROL.step * LANES + l] + fraction) * dt_s
+
+
+@njit(inline="always", **FAST)
+def rk4_step(W, dt_s, model, segment, vehicles, plan_times_s, plan_left, plan_right, plan_rows,
+             peak):
+    """Classic Runge-Kutta, order 4: stages at t, t + dt/2 (twice) and t + dt."""
+    _, n_states, _ = variant_sizes(model)
+    half = 0.5 * dt_s
+    for l in range(LANES):
+        for i in range(n_states):
+            start = W[(STATE + i) * LANES + l]
+            k1 = W[(RATE + i) * LANES + l]
+            W[(STAGE_START + i) * LANES + l] = start
+            W[(STAGE_SUM + i) * LANES + l] = k1
+            W[(STATE + i) * LANES + l] = start + half * k1
+    _set_stage_time(W, dt_s, 0.5)
+    advance_segments(W, segment, vehicles, plan_times_s, plan_left, plan_right, plan_rows, peak)
+    derivative(W, model)
+    for l in range(LANES):
+        for i in range(n_states):
+            k2 = W[(RATE + i) * LANES + l]
+            W[(STAGE_SUM + i) * LANES + l] += 2.0 * k2
+            W[(STATE + i) * LANES + l] = W[(STAGE_START + i) * LANES + l] + half * k2
+    derivative(W, model)
+    for l in range(LANES):
+        for i in range(n_states):
+            k3 = W[(RATE + i) * LANES + l]
+            W[(STAGE_SUM + i) * LANES + l] += 2.0 * k3
+            W[(STATE + i) * LANES + l] = W[(STAGE_START + i) * LANES + l] + dt_s * k3
+    _set_stage_time(W, dt_s, 1.0)
+    advance_segments(W, segment, vehicles, plan_times_s, plan_left, plan_right, plan_rows, peak)
+    derivative(W, model)
+    sixth = dt_s / 6.0
+    for l in range(LANES):
+        for i in range(n_states):
+            k4 = W[(RATE + i) * LANES + l]
+            W[(STATE + i) * LANES + l] = (W[(STAGE_START + i) * LANES + l]
+                                          + sixth * (W[(STAGE_SUM + i) * LANES + l] + k4))
+
+
+@dataclass(frozen=True)
+class Integrator:
+    """One registered integrator: its name, order of accuracy, derivative evaluations per
+    step, and kernel."""
+
+    name: str
+    code: int
+    order: int
+    stages: int
+    description: str
+    step: object
+
+
+INTEGRATORS = {
+    "euler": Integrator("euler", 0, 1, 1, "explicit Euler, y += f(t, y) dt (the listing's)",
+                        euler_step),
+    "semi_implicit_euler": Integrator(
+        "semi_implicit_euler", 1, 1, 1,
+        "semi-implicit Euler: velocities first, then positions from the new velocities",
+        semi_implicit_euler_step),
+    "rk4": Integrator("rk4", 2, 4, 4, "classic fourth-order Runge-Kutta", rk4_step),
+}
+"""Integrator name -> Integrator. ``code`` is its position here."""
+
+BY_CODE = {entry.code: entry for entry in INTEGRATORS.values()}
+assert sorted(BY_CODE) == list(range(len(INTEGRATORS)))
+
+
+def integrator(name):
+    """The registered Integrator called name; ValueError listing the names otherwise."""
+    try:
+        return INTEGRATORS[name]
+    except (KeyError, TypeError):
+        raise ValueError(f"unknown integrator {name!r}; registered: {', '.join(INTEGRATORS)}") from None
+
+
+def integrator_step(W, dt_s, model, integrator, segment, vehicles, plan_times_s, plan_left,
+                    plan_right, plan_rows, peak):
+    """One step of the integrator whose code is ``integrator`` (a literal)."""
+
+
+@overload(integrator_step, inline="always")
+def _integrator_step(W, dt_s, model, integrator, segment, vehicles, plan_times_s, plan_left,
+                     plan_right, plan_rows, peak):
+    if not isinstance(integrator, types.IntegerLiteral):
+        return None
+    kernel = BY_CODE[integrator.literal_value].step
+
+    def impl(W, dt_s, model, integrator, segment, vehicles, plan_times_s, plan_left, plan_right,
+             plan_rows, peak):
+        kernel(W, dt_s, model, segment, vehicles, plan_times_s, plan_left, plan_right, plan_rows,
+               peak)
+    return impl
+
+
+EXPONENT_MASK = np.int64(0x7FF0000000000000)
+"""A float64 whose exponent bits are all set is an infinity or a NaN."""
+
+
+@njit(inline="always", **FAST)
+def non_finite(W_bits, row, l):
+    """True if the float64 at row of lane l is infinite or NaN, from its bits (so it holds
+    under ``nnan``/``ninf``, which delete ``x != x``). ``W_bits`` is the work array
+    viewed as int64."""
+    return (W_bits[row * LANES + l] & EXPONENT_MASK) == EXPONENT_MASK

@@ -1,0 +1,73 @@
+"""``sweeper simulate``: one rollout, its summary printed, its trajectory optionally saved."""
+
+import argparse
+import sys
+
+from ..model.maneuvers import plan_names
+from ..model.rollout import Rollout
+from ..model.thesis_vehicle import THESIS_DT_S
+from ..model.vehicle import parameter_names
+from ..run.simulation import DEFAULT_OVERTURN_ROLL_DEG, simulate, trajectory
+from .common import parse_overrides
+
+HELP = "simulate one rollout of the thesis vehicle and print its lift-off summary"
+
+EPILOG = """examples:
+  sweeper simulate --maneuver jturn --peak-throttle 0.9
+  sweeper simulate --maneuver lane_change --peak-throttle 1.02 --set tire_stiffness_lbf_per_in=20
+  sweeper simulate --maneuver jturn --peak-throttle 1.0 --trajectory jturn.parquet --every 10
+
+parameters for --set (units in the names):
+  """ + "\n  ".join(parameter_names())
+
+
+def add_parser(subparsers):
+    parser = subparsers.add_parser(
+        "simulate", help=HELP, description=HELP + ".", epilog=EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--maneuver", default="jturn", metavar="NAME",
+                        help=f"throttle plan: {', '.join(plan_names())} (default: jturn)")
+    parser.add_argument("--peak-throttle", type=float, default=0.9, metavar="X",
+                        help="peak throttle multiplying the plan, the listing's 'speed'; "
+                             "x motor_no_load_speed_rpm (500 rpm for the thesis vehicle) = commanded "
+                             "axle speed (default: 0.9)")
+    parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                        help="override a vehicle parameter (repeatable), e.g. cg_height_above_axle_in=12")
+    parser.add_argument("--exit-at", choices=("never", "liftoff", "overturn"), default="never",
+                        help="stop the rollout at this event (default: never)")
+    parser.add_argument("--dt", type=float, default=THESIS_DT_S, metavar="S",
+                        help=f"Euler step in seconds (default: {THESIS_DT_S})")
+    parser.add_argument("--overturn-roll-deg", type=float, default=DEFAULT_OVERTURN_ROLL_DEG,
+                        metavar="DEG", help="|roll| that counts as overturned (default: 90)")
+    parser.add_argument("--trajectory", metavar="FILE.parquet",
+                        help="also write the time history (states, throttles, torques, tire forces) here")
+    parser.add_argument("--every", type=int, default=10, metavar="K",
+                        help="with --trajectory: keep every K-th step (default: 10)")
+    parser.set_defaults(run=main)
+    return parser
+
+
+def main(args):
+    rollout = Rollout(args.maneuver, args.peak_throttle, parse_overrides(args.set), args.exit_at)
+    if args.trajectory:
+        frame = trajectory(rollout, args.dt, args.every, args.overturn_roll_deg)
+        summary = frame.attrs["summary"]
+        frame.to_parquet(args.trajectory, index=False)
+    else:
+        summary = simulate(rollout, args.dt, args.overturn_roll_deg).iloc[0].to_dict()
+    print_summary(summary)
+    if args.trajectory:
+        print(f"trajectory: {args.trajectory} ({len(frame)} rows)")
+    return 0
+
+
+def print_summary(summary, out=None):
+    """Print a summary row as aligned 'name  value' lines (to stdout by default)."""
+    out = sys.stdout if out is None else out
+    width = max(len(k) for k in summary)
+    for name, value in summary.items():
+        if isinstance(value, float):
+            text = "-" if value != value else f"{value:.6g}"
+        else:
+            text = "-" if value is None else str(value)
+        print(f"{name:<{width}}  {text}", file=out)

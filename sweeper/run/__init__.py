@@ -1,0 +1,4 @@
+"""Running rollouts: the batch kernel calls, Numba threads, worker processes, progress.
+
+Imports ``sweeper.model`` and ``kernels`` only.
+"""
