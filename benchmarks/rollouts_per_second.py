@@ -35,10 +35,10 @@ sys.path.insert(0, str(REPO))
 import llvmlite  # noqa: E402
 import numba  # noqa: E402
 
-from kernels.reference import reference_rollout  # noqa: E402
 from kernels.driver import steps_for  # noqa: E402
 from kernels.integrators import INTEGRATORS  # noqa: E402
 from kernels.models import VARIANTS  # noqa: E402
+from kernels.reference import reference_rollout  # noqa: E402
 from sweeper import Rollout, pack, plan_named, vehicle_parameters  # noqa: E402
 from sweeper.run.simulation import run_packed  # noqa: E402
 

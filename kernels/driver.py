@@ -23,10 +23,15 @@ from .dispatch import derivative, init_variant_lane, variant_sizes
 from .events import event_stops, finish_summary, record_events, reset_summary
 from .flags import EXACT, FAST
 from .integrators import integrator, integrator_step, non_finite
-from .models import variant
 from .layout import (
-    CONTROL, LANES, STAGE_START, STATE, SUMMARY, TRAJ_OUTPUTS,
+    CONTROL,
+    LANES,
+    STAGE_START,
+    STATE,
+    SUMMARY,
+    TRAJ_OUTPUTS,
 )
+from .models import variant
 from .throttle import advance_segments, load_segment
 
 CHUNKS_PER_THREAD = 2

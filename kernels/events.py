@@ -13,7 +13,16 @@ from numba import njit
 
 from .flags import EXACT, FAST
 from .layout import (
-    CONTROL, EXIT, LANES, NO_LOAD_YET, NOT_YET, OUTPUT, PITCHOVER_RAD, STATUS, SUMMARY, TOUCHED,
+    CONTROL,
+    EXIT,
+    LANES,
+    NO_LOAD_YET,
+    NOT_YET,
+    OUTPUT,
+    PITCHOVER_RAD,
+    STATUS,
+    SUMMARY,
+    TOUCHED,
 )
 
 _RAD_S_TO_RPM = 60.0 / (2.0 * math.pi)

@@ -17,8 +17,8 @@ left and right wheel speeds (rad/s).
 
 import numpy as np
 
-from .layout import GC_LBM_IN_PER_LBF_S2, TIRES
 from .driver import steps_for
+from .layout import GC_LBM_IN_PER_LBF_S2, TIRES
 
 KEEP_NAMES = ("tcL", "tcR", "TmotorL_inlbf", "TmotorR_inlbf", *(f"fz{tire}_lbf" for tire in TIRES))
 """The listing's ``keep`` row: throttles, motor torques (in*lbf), global z force of each tire (lbf)."""

@@ -9,7 +9,6 @@ then evaluates ``slope * (t - t0) + y0``, the formula Octave's ``interp1`` uses.
 from numba import njit
 
 from .flags import FAST
-
 from .layout import CONTROL, LANES, SEGMENT
 
 

@@ -8,7 +8,6 @@ branches; the error is within about 1 ulp of the correctly rounded result for
 """
 
 import numpy as np
-
 from numba import njit
 
 from .flags import FAST

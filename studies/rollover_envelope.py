@@ -34,19 +34,33 @@ import numpy as np
 import pandas as pd
 
 from sweeper.analysis.plots import (
-    critical_speed_heatmap, critical_speed_vs_parameter, path_plot, throttle_and_wheel_speeds,
+    critical_speed_heatmap,
+    critical_speed_vs_parameter,
+    path_plot,
+    throttle_and_wheel_speeds,
     tire_normal_forces,
 )
 from sweeper.analysis.search import (
-    DEFAULT_COARSE_STEP, DEFAULT_THROTTLE_RANGE, DEFAULT_TOLERANCE, EVENTS, find_critical_throttles,
+    DEFAULT_COARSE_STEP,
+    DEFAULT_THROTTLE_RANGE,
+    DEFAULT_TOLERANCE,
+    EVENTS,
+    find_critical_throttles,
 )
 from sweeper.model.rollout import Rollout
 from sweeper.model.thesis_vehicle import thesis_defaults
 from sweeper.run.simulation import trajectories
 
 from .common import (
-    THESIS_CG_HEIGHT_ABOVE_AXLE_IN, THESIS_TIRE_STIFFNESS_LBF_PER_IN, format_rpm, grid_configurations,
-    maneuver_label, output_folder, parse_assignment, parse_values, resolve_maneuver,
+    THESIS_CG_HEIGHT_ABOVE_AXLE_IN,
+    THESIS_TIRE_STIFFNESS_LBF_PER_IN,
+    format_rpm,
+    grid_configurations,
+    maneuver_label,
+    output_folder,
+    parse_assignment,
+    parse_values,
+    resolve_maneuver,
 )
 
 CG = "cg_height_above_axle_in"

@@ -1,10 +1,10 @@
 """The Dask backend: a LocalCluster on loopback gives the table the local run gives, bit for bit."""
 
 import pytest
+from sweep_support import SMALL_GRID, SMALL_SETTINGS, assert_bit_identical
 
 from sweeper import load_results, run_sweep, sweep, sweep_spec
 from sweeper.cli import main as cli_main
-from sweep_support import SMALL_GRID, SMALL_SETTINGS, assert_bit_identical
 
 distributed = pytest.importorskip("distributed")
 

@@ -7,7 +7,14 @@ import pytest
 
 from sweeper import Rollout, simulate, trajectory
 from sweeper.model.maneuvers import (
-    LISTING_PLANS, NAMED_PLANS, STUDY_PLANS, THESIS_TEXT_PLANS, Plan, load_plan, plan_named, plan_names,
+    LISTING_PLANS,
+    NAMED_PLANS,
+    STUDY_PLANS,
+    THESIS_TEXT_PLANS,
+    Plan,
+    load_plan,
+    plan_named,
+    plan_names,
 )
 
 

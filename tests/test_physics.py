@@ -19,8 +19,7 @@ from hypothesis import strategies as st
 from kernels.layout import LANES, TIRES
 from kernels.models import variant
 from kernels.reference import initial_state, reference_derivative
-from sweeper import (LISTING_PLANS, Plan, Rollout, pack, plan_named, simulate, trajectory,
-                     vehicle_parameters)
+from sweeper import LISTING_PLANS, Plan, Rollout, pack, plan_named, simulate, trajectory, vehicle_parameters
 from sweeper.run.simulation import SUMMARY_COLUMNS, run_packed
 
 DT_S = 0.001

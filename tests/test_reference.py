@@ -12,10 +12,10 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from kernels.driver import steps_for
 from kernels.layout import TIRES
 from kernels.models import variant
 from kernels.reference import KEEP_NAMES, initial_state, reference_derivative, reference_rollout
-from kernels.driver import steps_for
 from sweeper import Plan, Rollout, plan_named, trajectory, vehicle_parameters
 
 DT_S = 0.001

@@ -6,9 +6,9 @@ import time
 from pathlib import Path
 
 import pandas as pd
+from sweep_support import assert_bit_identical
 
 from sweeper import load_results, read_spec, sweep_table
-from sweep_support import assert_bit_identical
 
 REPO = Path(__file__).resolve().parents[1]
 

@@ -10,7 +10,10 @@ from kernels import layout
 from kernels.models import variant
 from sweeper import Rollout, simulate
 from sweeper.analysis.search import (
-    Configuration, bisection_rounds, coarse_throttles, find_critical_throttles,
+    Configuration,
+    bisection_rounds,
+    coarse_throttles,
+    find_critical_throttles,
 )
 
 TOL = 0.001

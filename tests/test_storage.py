@@ -6,12 +6,12 @@ import shutil
 import pandas as pd
 import pyarrow.parquet as pq
 import pytest
+from sweep_support import SMALL_GRID, SMALL_SETTINGS, assert_bit_identical
 
 import kernels
 from sweeper import RESULT_COLUMNS, load_results, run_sweep, sweep_spec, thesis_defaults
 from sweeper.cli import main as cli_main
 from sweeper.sweeps.storage import METADATA_KEY, SweepFolderError, scan_folder
-from sweep_support import SMALL_GRID, SMALL_SETTINGS, assert_bit_identical
 
 PARTS = ["part-000000000000-000000000016.parquet", "part-000000000016-000000000032.parquet",
          "part-000000000032-000000000036.parquet"]

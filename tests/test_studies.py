@@ -7,9 +7,9 @@ import pandas as pd
 import pytest
 from matplotlib.image import imread
 
+from studies import common, rollover_envelope, steady_circle_ssf, thesis_validation
 from sweeper import Rollout, simulate
 from sweeper.model.thesis_vehicle import thesis_defaults
-from studies import common, rollover_envelope, steady_circle_ssf, thesis_validation
 
 SMALL_GRID = ["--cg-heights", "8,14", "--stiffnesses", "10"]
 

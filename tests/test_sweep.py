@@ -8,16 +8,22 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from sweep_support import (
+    SHORT_CUT,
+    SMALL_GRID,
+    SMALL_SETTINGS,
+    assert_bit_identical,
+    failing_compute,
+    kill_at_second_chunk,
+)
 
-from sweeper.model.vehicle import PARAM_NAMES
 from sweeper import RESULT_COLUMNS, SUMMARY_COLUMNS, Rollout, simulate, sweep
+from sweeper.model.vehicle import PARAM_NAMES
 from sweeper.run.progress import SweepProgress
 from sweeper.sweeps.chunks import ChunkFailed
 from sweeper.sweeps.spec import sweep_spec
 from sweeper.sweeps.storage import load_results
 from sweeper.sweeps.sweeping import WorkerDied, chunk_ranges, run_sweep
-from sweep_support import (SHORT_CUT, SMALL_GRID, SMALL_SETTINGS, assert_bit_identical,
-                           failing_compute, kill_at_second_chunk)
 
 DOCS = Path(__file__).resolve().parents[1] / "docs" / "sweep_spec.md"
 sweep_module = importlib.import_module("sweeper.sweeps.sweeping")

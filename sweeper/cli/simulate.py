@@ -3,6 +3,10 @@
 import argparse
 import sys
 
+from kernels.integrators import INTEGRATORS
+from kernels.layout import EXIT_MODES
+from kernels.models import DEFAULT_MODEL, VARIANTS
+
 from ..model.maneuvers import plan_names
 from ..model.rollout import Rollout
 from ..model.thesis_vehicle import THESIS_DT_S
@@ -33,10 +37,14 @@ def add_parser(subparsers):
                              "axle speed (default: 0.9)")
     parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                         help="override a vehicle parameter (repeatable), e.g. cg_height_above_axle_in=12")
-    parser.add_argument("--exit-at", choices=("never", "liftoff", "overturn"), default="never",
+    parser.add_argument("--exit-at", choices=EXIT_MODES, default="never",
                         help="stop the rollout at this event (default: never)")
+    parser.add_argument("--model", choices=tuple(VARIANTS), default=DEFAULT_MODEL,
+                        help=f"model variant (default: {DEFAULT_MODEL}, the listing as written)")
+    parser.add_argument("--integrator", choices=tuple(INTEGRATORS), default=None,
+                        help="integrator (default: the model's own; thesis: euler, the listing's)")
     parser.add_argument("--dt", type=float, default=THESIS_DT_S, metavar="S",
-                        help=f"Euler step in seconds (default: {THESIS_DT_S})")
+                        help=f"integrator step in seconds (default: {THESIS_DT_S})")
     parser.add_argument("--overturn-roll-deg", type=float, default=DEFAULT_OVERTURN_ROLL_DEG,
                         metavar="DEG", help="|roll| that counts as overturned (default: 90)")
     parser.add_argument("--trajectory", metavar="FILE.parquet",
@@ -48,7 +56,8 @@ def add_parser(subparsers):
 
 
 def main(args):
-    rollout = Rollout(args.maneuver, args.peak_throttle, parse_overrides(args.set), args.exit_at)
+    rollout = Rollout(args.maneuver, args.peak_throttle, parse_overrides(args.set), args.exit_at,
+                      model=args.model, integrator=args.integrator)
     if args.trajectory:
         frame = trajectory(rollout, args.dt, args.every, args.overturn_roll_deg)
         summary = frame.attrs["summary"]

@@ -17,10 +17,9 @@ import numba
 import numpy as np
 from joblib import Parallel, delayed, parallel_config
 
-from ..model.vehicle import PARAM_NAMES
-
 from ..model.rollout import PackedBatch
 from ..model.thesis_vehicle import thesis_defaults
+from ..model.vehicle import PARAM_NAMES
 from .simulation import run_packed
 
 BACKENDS = ("loky", "dask")

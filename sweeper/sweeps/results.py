@@ -13,7 +13,6 @@ import pyarrow.parquet as pq
 from kernels.layout import EXIT_MODES
 
 from ..model.vehicle import PARAM_NAMES
-
 from ..run.simulation import SUMMARY_COLUMNS, summary_frame
 
 INPUT_COLUMNS = ("rollout_id", "maneuver", "peak_throttle", "exit_at", "model", "integrator", "dt_s",

@@ -20,12 +20,10 @@ import pandas as pd
 from kernels.layout import EXIT_MODES
 from kernels.models import DEFAULT_MODEL
 
-from ..model.vehicle import PARAM_NAMES
-
 from ..model.maneuvers import Plan, load_plan
 from ..model.rollout import Rollout, check_run_settings, resolve_integrator
 from ..model.thesis_vehicle import THESIS_DT_S
-from ..model.vehicle import vehicle_parameters
+from ..model.vehicle import PARAM_NAMES, vehicle_parameters
 from ..run.simulation import DEFAULT_OVERTURN_ROLL_DEG
 
 ROLLOUT_FIELDS = ("maneuver", "peak_throttle", "exit_at")

@@ -29,12 +29,10 @@ import pandas as pd
 
 from kernels.layout import EXIT_MODES
 
-from ..model.vehicle import PARAM_INDEX, PARAM_NAMES
-
 from ..model.maneuvers import plan_names, resolve_plan
 from ..model.rollout import PackedBatch, plan_arrays, resolve_integrator
 from ..model.thesis_vehicle import thesis_defaults
-from ..model.vehicle import PARAMETER_ALIASES, parameter_names, vehicle_parameters
+from ..model.vehicle import PARAM_INDEX, PARAM_NAMES, PARAMETER_ALIASES, parameter_names, vehicle_parameters
 from .spec import ROLLOUT_FIELDS, finite_number, same_plan
 
 DIGEST_FORMAT = "rollover-sweeper-rollouts/1"

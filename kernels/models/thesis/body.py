@@ -18,13 +18,26 @@ import math
 from numba import njit
 
 from ...flags import FAST
-
 from ...layout import CONTROL, LANES, OUTPUT
 from ...throttle import throttle_at
 from ...trig import sin_cos
 from .layout import (
-    ATTITUDE, ATTITUDE_RATE, AXLE, DERIVED, DESIGN_POINT, DESIGN_POINT_VELOCITY, EULER_RATES,
-    HEADING, ROLL_DIRECTION, SPIN, TIRE_OUTPUT, TIRE_ROWS, TIRE_STRIDE, Y, YD, P,
+    ATTITUDE,
+    ATTITUDE_RATE,
+    AXLE,
+    DERIVED,
+    DESIGN_POINT,
+    DESIGN_POINT_VELOCITY,
+    EULER_RATES,
+    HEADING,
+    ROLL_DIRECTION,
+    SPIN,
+    TIRE_OUTPUT,
+    TIRE_ROWS,
+    TIRE_STRIDE,
+    YD,
+    P,
+    Y,
 )
 from .motor import motor_torque
 from .tire import rolling_direction, tire_contact
@@ -97,8 +110,12 @@ def _kinematics(W, l):
     wgx = a11 * wx + a12 * wy + a13 * wz
     wgy = a21 * wx + a22 * wy + a23 * wz
     wgz = a31 * wx + a32 * wy + a33 * wz
-    ulx0, uly0, ulz0 = W[P.left_axle_dir_x * LANES + l], W[P.left_axle_dir_y * LANES + l], W[P.left_axle_dir_z * LANES + l]
-    urx0, ury0, urz0 = W[P.right_axle_dir_x * LANES + l], W[P.right_axle_dir_y * LANES + l], W[P.right_axle_dir_z * LANES + l]
+    ulx0 = W[P.left_axle_dir_x * LANES + l]
+    uly0 = W[P.left_axle_dir_y * LANES + l]
+    ulz0 = W[P.left_axle_dir_z * LANES + l]
+    urx0 = W[P.right_axle_dir_x * LANES + l]
+    ury0 = W[P.right_axle_dir_y * LANES + l]
+    urz0 = W[P.right_axle_dir_z * LANES + l]
     ulx = a11 * ulx0 + a12 * uly0 + a13 * ulz0
     uly = a21 * ulx0 + a22 * uly0 + a23 * ulz0
     ulz = a31 * ulx0 + a32 * uly0 + a33 * ulz0
@@ -157,9 +174,11 @@ def _tire_on_chassis(W, l, tire):
         W[(ROLL_DIRECTION.left_x + 2 * side) * LANES + l],
         W[(ROLL_DIRECTION.left_y + 2 * side) * LANES + l],
         W[(SPIN.left_rad_per_s + side) * LANES + l],
-        W[P.tire_radius_in * LANES + l], W[P.tire_stiffness_lbf_per_in * LANES + l], W[P.tire_damping_lbf_s_per_in * LANES + l],
-        W[P.tire_adhesion_coeff * LANES + l], W[P.tire_rolling_resistance_coeff * LANES + l], W[DERIVED.inv_vsat_trac * LANES + l],
-        W[DERIVED.inv_vsat_lat * LANES + l], W[DERIVED.inv_vsat_rr * LANES + l], W[DERIVED.tan_slope * LANES + l])
+        W[P.tire_radius_in * LANES + l], W[P.tire_stiffness_lbf_per_in * LANES + l],
+        W[P.tire_damping_lbf_s_per_in * LANES + l], W[P.tire_adhesion_coeff * LANES + l],
+        W[P.tire_rolling_resistance_coeff * LANES + l], W[DERIVED.inv_vsat_trac * LANES + l],
+        W[DERIVED.inv_vsat_lat * LANES + l], W[DERIVED.inv_vsat_rr * LANES + l],
+        W[DERIVED.tan_slope * LANES + l])
     # moment about G of the force at the contact point C = (hx, hy, cz)
     dx = hx - W[Y.x_in * LANES + l]
     dy = hy - W[Y.y_in * LANES + l]

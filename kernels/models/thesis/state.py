@@ -6,7 +6,7 @@ from numba import njit
 
 from ...flags import EXACT
 from ...layout import CONTROL, GC_LBM_IN_PER_LBF_S2, LANES
-from .layout import COLUMN, DERIVED, PARAM_NAMES, Y, P
+from .layout import COLUMN, DERIVED, PARAM_NAMES, P, Y
 
 N_PARAMS = len(PARAM_NAMES)
 

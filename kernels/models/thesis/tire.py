@@ -5,8 +5,8 @@ import math
 from numba import njit
 
 from ...flags import FAST
-
 from .terrain import ground_z_below
+
 
 @njit(inline="always", **FAST)
 def rolling_direction(wx, wy, wz, axle_x, axle_y, spin_threshold_sq):
