@@ -14,25 +14,26 @@ every ``record_every``-th step of each vehicle.
 """
 
 import math
+from concurrent.futures import ThreadPoolExecutor
 
 import numba
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from .dispatch import derivative, init_variant_lane, variant_sizes
 from .events import event_stops, finish_summary, record_events, reset_summary
 from .flags import EXACT, FAST
-from .integrators import integrator, integrator_step, non_finite
+from .integrators import integrator, integrator_step
 from .layout import (
     CONTROL,
     LANES,
-    STAGE_START,
+    SEGMENT,
     STATE,
     SUMMARY,
     TRAJ_OUTPUTS,
 )
 from .models import variant
-from .throttle import advance_segments, load_segment
+from .throttle import NEVER_S, advance_segments, load_segment
 
 CHUNKS_PER_THREAD = 2
 """Chunks a batch is dealt into per Numba thread: two or more per thread balance the
@@ -73,7 +74,7 @@ def _init_lane(W, l, v, segment, params, plan_times_s, plan_left, plan_right, pl
         W[row * LANES + l] = 0.0
     init_variant_lane(W, l, params[v], model)
     segment[l] = 0
-    load_segment(W, l, plan_times_s[v], plan_left[v], plan_right[v], 0, peak[v])
+    load_segment(W, l, plan_times_s[v], plan_left[v], plan_right[v], 0, peak[v], plan_rows[v] - 2)
     W[CONTROL.active * LANES + l] = 1.0 if active else 0.0
     W[CONTROL.n_steps * LANES + l] = steps_for(plan_times_s[v, plan_rows[v] - 1], dt_s)
     W[CONTROL.exit_mode * LANES + l] = exit_mode[v]
@@ -82,23 +83,13 @@ def _init_lane(W, l, v, segment, params, plan_times_s, plan_left, plan_right, pl
 
 
 @njit(inline="always", **FAST)
-def _commit(W, W_bits, dt_s, n_states, refused):
-    """Refuse each active lane's new state if it is not finite (restore the step's start
-    and flag the lane diverged), advance the clocks, apply the stopping rules.
-
-    A stopped lane's state may go on changing: nothing reads it until the lane is
-    refilled, and it cannot affect its neighbours.
-    """
-    any_refused = False
+def _commit(W, dt_s, refused):
+    """After the integrator's step: count it, flag refused lanes diverged, advance the
+    clocks, apply the stopping rules."""
     for l in range(LANES):
-        bad = False
-        for i in range(n_states):
-            bad |= non_finite(W_bits, STATE + i, l)
+        refuse = refused[l]
         active = W[CONTROL.active * LANES + l] != 0.0
-        refuse = active & bad
-        refused[l] = refuse
-        any_refused |= refuse
-        commit = active & (not bad)
+        commit = active & (not refuse)
         distance = W[SUMMARY.distance_travelled_in * LANES + l]
         W[SUMMARY.distance_travelled_in * LANES + l] = (
             distance + W[CONTROL.step_distance_in * LANES + l] if commit else distance)
@@ -114,22 +105,18 @@ def _commit(W, W_bits, dt_s, n_states, refused):
         stop = refuse | (steps >= W[CONTROL.n_steps * LANES + l]) | event_stops(W, l)
         was_active = W[CONTROL.active * LANES + l]
         W[CONTROL.active * LANES + l] = 0.0 if stop else was_active
-    if any_refused:  # rare: a lane diverged this step; freeze it at its last finite state
-        for l in range(LANES):
-            if refused[l]:
-                for i in range(n_states):
-                    W[(STATE + i) * LANES + l] = W[(STAGE_START + i) * LANES + l]
 
 
 @njit(**EXACT)
 def _finish_lane(W, l, out_row, n_states):
     """Copy lane l's summary and final state into out_row (the variant's result_names)."""
     finish_summary(W, l, out_row)
+    W[SEGMENT.advance_at_s * LANES + l] = NEVER_S  # a stopped lane never advances
     for i in range(n_states):
         out_row[len(SUMMARY) + i] = W[(STATE + i) * LANES + l]
 
 
-@njit(inline="always", **FAST)
+@njit(**FAST)
 def _record_trajectories(W, vehicles, record_every, n_states, traj, traj_rows):
     """Record the state at each lane's clock, and the outputs there, every record_every-th
     step and at the lane's last step."""
@@ -151,11 +138,11 @@ def _record_trajectories(W, vehicles, record_every, n_states, traj, traj_rows):
 
 
 @njit(**FAST)
-def _run_chunk(first, stop, stride, model, integrator, params, plan_times_s, plan_left,
+def _run_chunk(model, integrator, first, stop, stride, params, plan_times_s, plan_left,
                plan_right, plan_rows, peak, exit_mode, dt_s, overturn_roll_deg, record_every,
                out, traj, traj_rows):
     """Simulate vehicles first, first + stride, ... (< stop) through one lane block,
-    refilling lanes as they stop."""
+    refilling lanes as they stop (see ``run_batch`` for the arguments)."""
     n_rows, n_states, _ = variant_sizes(model)
     W = aligned_work_array(n_rows * LANES)
     W_bits = W.view(np.int64)
@@ -178,9 +165,9 @@ def _run_chunk(first, stop, stride, model, integrator, params, plan_times_s, pla
         record_events(W, dt_s)
         if record_every > 0:
             _record_trajectories(W, vehicles, record_every, n_states, traj, traj_rows)
-        integrator_step(W, dt_s, model, integrator, segment, vehicles, plan_times_s, plan_left,
-                        plan_right, plan_rows, peak)
-        _commit(W, W_bits, dt_s, n_states, refused)
+        integrator_step(W, W_bits, dt_s, model, integrator, refused, segment, vehicles,
+                        plan_times_s, plan_left, plan_right, plan_rows, peak)
+        _commit(W, dt_s, refused)
         running = False
         for l in range(LANES):
             if W[CONTROL.active * LANES + l] == 0.0 and vehicles[l] >= 0:
@@ -192,13 +179,27 @@ def _run_chunk(first, stop, stride, model, integrator, params, plan_times_s, pla
                     waiting += stride
                     _init_lane(W, l, vehicles[l], segment, params, plan_times_s, plan_left,
                                plan_right, plan_rows, peak, exit_mode, dt_s, overturn_roll_deg,
-                               True, model)
+                               vehicles[l] >= 0, model)
             running = running or vehicles[l] >= 0
 
 
-@njit(parallel=True, cache=True, **EXACT)
+@njit(nogil=True, cache=True, **FAST)
+def run_chunk(model, integrator, first, stop, stride, params, plan_times_s, plan_left,
+              plan_right, plan_rows, peak, exit_mode, dt_s, overturn_roll_deg, record_every,
+              out, traj, traj_rows):
+    """``_run_chunk`` compiled for the literal (model, integrator) pair, releasing the GIL
+    so chunks run in parallel threads. The body stays this small because a call with
+    plain ints is typed once before Numba asks for the literals."""
+    numba.literally(model)
+    numba.literally(integrator)
+    _run_chunk(model, integrator, first, stop, stride, params, plan_times_s, plan_left,
+               plan_right, plan_rows, peak, exit_mode, dt_s, overturn_roll_deg, record_every,
+               out, traj, traj_rows)
+
+
 def run_batch(model, integrator, params, plan_times_s, plan_left, plan_right, plan_rows, peak,
-              exit_mode, dt_s, overturn_roll_deg, record_every, out, traj, traj_rows, n_chunks):
+              exit_mode, dt_s, overturn_roll_deg, record_every, out, traj, traj_rows, n_chunks,
+              n_threads=1):
     """Simulate a batch of vehicles: one summary row per vehicle into out, and trajectories.
 
     Parameters
@@ -230,18 +231,29 @@ def run_batch(model, integrator, params, plan_times_s, plan_left, plan_right, pl
         Receives the summaries.
     n_chunks : int
         Chunks the batch is dealt into (vehicle v to chunk v mod n_chunks, so a sorted
-        batch spreads evenly) and run in parallel, each through one lane block; at most
-        one chunk per 16 vehicles. A vehicle's row is the same whatever the chunking.
+        batch spreads evenly), each through one lane block; at most one chunk per 16
+        vehicles. A vehicle's row is the same whatever the chunking.
+    n_threads : int
+        Threads running the chunks (each chunk call releases the GIL).
     """
-    numba.literally(model)
-    numba.literally(integrator)
     n = params.shape[0]
-    n_chunks = max(1, min((n + LANES - 1) // LANES, n_chunks))
-    for chunk in prange(n_chunks):
-        # prange's index may be unsigned; int64 keeps the lane bookkeeping integral
-        _run_chunk(np.int64(chunk), np.int64(n), np.int64(n_chunks), model, integrator, params,
-                   plan_times_s, plan_left, plan_right, plan_rows, peak, exit_mode, dt_s,
-                   overturn_roll_deg, record_every, out, traj, traj_rows)
+    n_chunks = max(1, min((n + LANES - 1) // LANES, int(n_chunks)))
+
+    def chunk(c):
+        run_chunk(model, integrator, c, n, n_chunks, params, plan_times_s, plan_left, plan_right,
+                  plan_rows, peak, exit_mode, dt_s, overturn_roll_deg, record_every, out, traj,
+                  traj_rows)
+
+    workers = max(1, min(int(n_threads), n_chunks))
+    if workers == 1:
+        for c in range(n_chunks):
+            chunk(c)
+        return
+    # a thread pool rather than Numba's parallel=True: the same work, without compiling
+    # a parfor (about 3 s of every cold start)
+    with ThreadPoolExecutor(workers) as pool:
+        for done in [pool.submit(chunk, c) for c in range(n_chunks)]:
+            done.result()
 
 
 def run(model, integrator_name, params, plan_times_s, plan_left, plan_right, plan_rows, peak,
@@ -262,9 +274,10 @@ def run(model, integrator_name, params, plan_times_s, plan_left, plan_right, pla
     records = max_records if record_every > 0 else 0
     traj = np.full((n, records, len(entry.trajectory_names)), np.nan)
     traj_rows = np.zeros(n, dtype=np.int64)
+    n_threads = numba.get_num_threads()
     if n_chunks is None:
-        n_chunks = chunks_for(numba.get_num_threads())
+        n_chunks = chunks_for(n_threads)
     run_batch(entry.code, method.code, params, plan_times_s, plan_left, plan_right, plan_rows,
               peak, exit_mode, float(dt_s), float(overturn_roll_deg), int(record_every), out,
-              traj, traj_rows, int(n_chunks))
+              traj, traj_rows, int(n_chunks), n_threads)
     return out, traj, traj_rows

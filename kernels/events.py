@@ -55,15 +55,11 @@ def _record_lane(W, l, dt_s):
     t = W[CONTROL.t_s * LANES + l]
     overturn_t = W[SUMMARY.overturn_time_s * LANES + l]
     before_overturn = overturn_t < 0.0
-    off0 = _tire_events(W, l, 0, t, active, before_overturn)
-    off1 = _tire_events(W, l, 1, t, active, before_overturn)
-    off2 = _tire_events(W, l, 2, t, active, before_overturn)
-    off3 = _tire_events(W, l, 3, t, active, before_overturn)
-    off4 = _tire_events(W, l, 4, t, active, before_overturn)
-    off5 = _tire_events(W, l, 5, t, active, before_overturn)
     # ties go to the first in the listing's order LF, LM, LA, RF, RM, RA
-    first_lifting = (0.0 if off0 else 1.0 if off1 else 2.0 if off2 else 3.0 if off3
-                     else 4.0 if off4 else 5.0 if off5 else -1.0)
+    first_lifting = -1.0
+    for j in range(6):
+        lifting = _tire_events(W, l, j, t, active, before_overturn)
+        first_lifting = j if lifting & (first_lifting < 0.0) else first_lifting
 
     roll = W[OUTPUT.roll_rad * LANES + l]
     pitch = W[OUTPUT.pitch_rad * LANES + l]
@@ -106,7 +102,7 @@ def _record_lane(W, l, dt_s):
     W[CONTROL.step_distance_in * LANES + l] = W[OUTPUT.ground_speed_ips * LANES + l] * dt_s
 
 
-@njit(inline="always", **FAST)
+@njit(**FAST)  # holds its own lane loop: called, not inlined
 def record_events(W, dt_s):
     """Update every lane's event summary from its state at its clock and the outputs
     the derivative computed there."""

@@ -1,11 +1,12 @@
 """Integrators: a registry of one-step methods over a lane block's state rows.
 
-Each takes the block from the state at the step's start (rows ``STATE``, with the
-rates there already in rows ``RATE`` and the clock in ``CONTROL.t_s``) to the
-candidate state after one step of dt, keeping the start in rows ``STAGE_START`` so
-the driver can refuse a non-finite result. Throttle plans and the clock are
-evaluated at each stage's own time. Adding an integrator is one kernel here and one
-entry in ``INTEGRATORS``.
+Each takes every active lane of a block from the state at the step's start (rows
+``STATE``, with the rates there already in rows ``RATE`` and the clock in
+``CONTROL.t_s``) to the state one step of dt later, and refuses a lane whose step
+would leave the finite range: its state stays as it was and ``refused[l]`` is set (the
+driver then flags it diverged). Throttle plans and the clock are evaluated at each
+stage's own time. Adding an integrator is one kernel here and one entry in
+``INTEGRATORS``.
 """
 
 from dataclasses import dataclass
@@ -21,34 +22,67 @@ from .throttle import advance_segments
 
 
 @njit(inline="always", **FAST)
-def euler_step(W, dt_s, model, segment, vehicles, plan_times_s, plan_left, plan_right, plan_rows,
-               peak):
+def euler_step(W, W_bits, dt_s, model, refused, segment, vehicles, plan_times_s, plan_left,
+               plan_right, plan_rows, peak):
     """Explicit Euler, order 1: y += f(t, y) dt (the listing's update)."""
     _, n_states, _ = variant_sizes(model)
     # lanes outer, states inner: the state loop has a constant trip count and unrolls,
     # so the lane loop vectorizes with constant row offsets
     for l in range(LANES):
+        # |y| and |f| below 2**1022 keep y + f dt (dt < 1) finite, so the check needs no
+        # second pass over the new state
+        bad = False
+        for i in range(n_states):
+            bad |= out_of_range(W_bits, STATE + i, l) | out_of_range(W_bits, RATE + i, l)
+        active = W[CONTROL.active * LANES + l] != 0.0
+        refused[l] = active & bad
+        commit = active & (not bad)
         for i in range(n_states):
             old = W[(STATE + i) * LANES + l]
-            W[(STAGE_START + i) * LANES + l] = old
-            W[(STATE + i) * LANES + l] = old + W[(RATE + i) * LANES + l] * dt_s
+            W[(STATE + i) * LANES + l] = old + W[(RATE + i) * LANES + l] * dt_s if commit else old
 
 
 @njit(inline="always", **FAST)
-def semi_implicit_euler_step(W, dt_s, model, segment, vehicles, plan_times_s, plan_left,
-                             plan_right, plan_rows, peak):
-    """Semi-implicit (symplectic) Euler, order 1: the velocities first, v += a(t, q, v) dt,
-    then the positions from the new velocities, q += qdot(q, v_new) dt."""
-    _, n_states, n_positions = variant_sizes(model)
+def _save_start(W, n_states):
     for l in range(LANES):
         for i in range(n_states):
             W[(STAGE_START + i) * LANES + l] = W[(STATE + i) * LANES + l]
+
+
+@njit(inline="always", **FAST)
+def _refuse_out_of_range(W, W_bits, n_states, refused):
+    """After a multi-stage step: refuse active lanes whose new state is out of range, and
+    put back the step's start in every lane that did not step (refused or stopped)."""
+    restore = False
+    for l in range(LANES):
+        bad = False
+        for i in range(n_states):
+            bad |= out_of_range(W_bits, STATE + i, l)
+        active = W[CONTROL.active * LANES + l] != 0.0
+        refused[l] = active & bad
+        restore |= (not active) | bad
+    if restore:
+        for l in range(LANES):
+            if refused[l] or W[CONTROL.active * LANES + l] == 0.0:
+                for i in range(n_states):
+                    W[(STATE + i) * LANES + l] = W[(STAGE_START + i) * LANES + l]
+
+
+@njit(inline="always", **FAST)
+def semi_implicit_euler_step(W, W_bits, dt_s, model, refused, segment, vehicles, plan_times_s,
+                             plan_left, plan_right, plan_rows, peak):
+    """Semi-implicit (symplectic) Euler, order 1: the velocities first, v += a(t, q, v) dt,
+    then the positions from the new velocities, q += qdot(q, v_new) dt."""
+    _, n_states, n_positions = variant_sizes(model)
+    _save_start(W, n_states)
+    for l in range(LANES):
         for i in range(n_positions, n_states):
             W[(STATE + i) * LANES + l] += W[(RATE + i) * LANES + l] * dt_s
     position_rates(W, model)
     for l in range(LANES):
         for i in range(n_positions):
             W[(STATE + i) * LANES + l] += W[(RATE + i) * LANES + l] * dt_s
+    _refuse_out_of_range(W, W_bits, n_states, refused)
 
 
 @njit(inline="always", **FAST)
@@ -58,8 +92,8 @@ def _set_stage_time(W, dt_s, fraction):
 
 
 @njit(inline="always", **FAST)
-def rk4_step(W, dt_s, model, segment, vehicles, plan_times_s, plan_left, plan_right, plan_rows,
-             peak):
+def rk4_step(W, W_bits, dt_s, model, refused, segment, vehicles, plan_times_s, plan_left,
+             plan_right, plan_rows, peak):
     """Classic Runge-Kutta, order 4: stages at t, t + dt/2 (twice) and t + dt."""
     _, n_states, _ = variant_sizes(model)
     half = 0.5 * dt_s
@@ -93,6 +127,7 @@ def rk4_step(W, dt_s, model, segment, vehicles, plan_times_s, plan_left, plan_ri
             k4 = W[(RATE + i) * LANES + l]
             W[(STATE + i) * LANES + l] = (W[(STAGE_START + i) * LANES + l]
                                           + sixth * (W[(STAGE_SUM + i) * LANES + l] + k4))
+    _refuse_out_of_range(W, W_bits, n_states, refused)
 
 
 @dataclass(frozen=True)
@@ -131,32 +166,34 @@ def integrator(name):
         raise ValueError(f"unknown integrator {name!r}; registered: {', '.join(INTEGRATORS)}") from None
 
 
-def integrator_step(W, dt_s, model, integrator, segment, vehicles, plan_times_s, plan_left,
-                    plan_right, plan_rows, peak):
+def integrator_step(W, W_bits, dt_s, model, integrator, refused, segment, vehicles, plan_times_s,
+                    plan_left, plan_right, plan_rows, peak):
     """One step of the integrator whose code is ``integrator`` (a literal)."""
 
 
 @overload(integrator_step, inline="always")
-def _integrator_step(W, dt_s, model, integrator, segment, vehicles, plan_times_s, plan_left,
-                     plan_right, plan_rows, peak):
+def _integrator_step(W, W_bits, dt_s, model, integrator, refused, segment, vehicles, plan_times_s,
+                     plan_left, plan_right, plan_rows, peak):
     if not isinstance(integrator, types.IntegerLiteral):
         return None
     kernel = BY_CODE[integrator.literal_value].step
 
-    def impl(W, dt_s, model, integrator, segment, vehicles, plan_times_s, plan_left, plan_right,
-             plan_rows, peak):
-        kernel(W, dt_s, model, segment, vehicles, plan_times_s, plan_left, plan_right, plan_rows,
-               peak)
+    def impl(W, W_bits, dt_s, model, integrator, refused, segment, vehicles, plan_times_s,
+             plan_left, plan_right, plan_rows, peak):
+        kernel(W, W_bits, dt_s, model, refused, segment, vehicles, plan_times_s, plan_left,
+               plan_right, plan_rows, peak)
     return impl
 
 
 EXPONENT_MASK = np.int64(0x7FF0000000000000)
-"""A float64 whose exponent bits are all set is an infinity or a NaN."""
+LARGE_EXPONENT = np.int64(0x7FD0000000000000)
+"""Exponent bits of 2**1022: a float64 at or beyond it in magnitude (inf and NaN included)
+counts as out of range."""
 
 
 @njit(inline="always", **FAST)
-def non_finite(W_bits, row, l):
-    """True if the float64 at row of lane l is infinite or NaN, from its bits (so it holds
-    under ``nnan``/``ninf``, which delete ``x != x``). ``W_bits`` is the work array
-    viewed as int64."""
-    return (W_bits[row * LANES + l] & EXPONENT_MASK) == EXPONENT_MASK
+def out_of_range(W_bits, row, l):
+    """True if the float64 at row of lane l is NaN, infinite or >= 2**1022 in magnitude,
+    read from its bits (so the test holds under ``nnan``/``ninf``, which delete
+    ``x != x``). ``W_bits`` is the work array viewed as int64."""
+    return (W_bits[row * LANES + l] & EXPONENT_MASK) >= LARGE_EXPONENT

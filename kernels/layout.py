@@ -68,9 +68,9 @@ CONTROL = _rows.group("Control", (
 TOUCHED = _rows.group("Touched", TIRES)  # 1.0 once the tire has touched the ground
 
 SEGMENT = _rows.group("Segment", (
-    "t0_s", "t1_s", "left0", "left_per_s", "right0", "right_per_s"))
+    "t0_s", "t1_s", "left0", "left_per_s", "right0", "right_per_s", "advance_at_s"))
 """The throttle-plan segment in force: start and end time, per side the value at the
-start and the slope (1/s)."""
+start and the slope (1/s), and the time the lane moves to its next segment (s)."""
 
 OUTPUT_FIELDS = (
     "throttle_left", "throttle_right",

@@ -29,12 +29,12 @@ from .layout import (
     DESIGN_POINT,
     DESIGN_POINT_VELOCITY,
     EULER_RATES,
-    HEADING,
     ROLL_DIRECTION,
     SPIN,
     TIRE_OUTPUT,
     TIRE_ROWS,
     TIRE_STRIDE,
+    TRIG,
     YD,
     P,
     Y,
@@ -46,13 +46,12 @@ from .tire import rolling_direction, tire_contact
 @njit(inline="always", **FAST)
 def _kinematics(W, l):
     """Attitude matrix, its derivative, Euler rates, wheel spins and the design point."""
-    roll, pitch, yaw = W[Y.roll_rad * LANES + l], W[Y.pitch_rad * LANES + l], W[Y.yaw_rad * LANES + l]
     wx, wy, wz = W[Y.wx_rad_per_s * LANES + l], W[Y.wy_rad_per_s * LANES + l], W[Y.wz_rad_per_s * LANES + l]
 
     # A = Az Ay Ax and Ad = A skew(w)  (sixwh_makeA)
-    sphi, cphi = sin_cos(roll)
-    sth, cth = sin_cos(pitch)
-    spsi, cpsi = sin_cos(yaw)
+    sphi, cphi = W[TRIG.sin_roll * LANES + l], W[TRIG.cos_roll * LANES + l]
+    sth, cth = W[TRIG.sin_pitch * LANES + l], W[TRIG.cos_pitch * LANES + l]
+    spsi, cpsi = W[TRIG.sin_yaw * LANES + l], W[TRIG.cos_yaw * LANES + l]
     b13 = cpsi * sth
     b23 = spsi * sth
     a11 = cpsi * cth
@@ -91,8 +90,6 @@ def _kinematics(W, l):
     W[ATTITUDE_RATE.d31 * LANES + l] = d31
     W[ATTITUDE_RATE.d32 * LANES + l] = d32
     W[ATTITUDE_RATE.d33 * LANES + l] = d33
-    W[HEADING.sin_yaw * LANES + l] = spsi
-    W[HEADING.cos_yaw * LANES + l] = cpsi
 
     # Euler angle rates, T w / cos(pitch); singular at pitch +-90 deg, as in the listing
     inv_cth = 1.0 / cth
@@ -274,7 +271,7 @@ def _assemble(W, l):
     W[OUTPUT.throttle_right * LANES + l] = tc_r
     W[OUTPUT.motor_torque_left_in_lbf * LANES + l] = torque_l
     W[OUTPUT.motor_torque_right_in_lbf * LANES + l] = torque_r
-    spsi, cpsi = W[HEADING.sin_yaw * LANES + l], W[HEADING.cos_yaw * LANES + l]
+    spsi, cpsi = W[TRIG.sin_yaw * LANES + l], W[TRIG.cos_yaw * LANES + l]
     W[OUTPUT.lateral_accel_ips2 * LANES + l] = -spsi * xdd + cpsi * ydd
     W[OUTPUT.forward_speed_ips * LANES + l] = cpsi * xd + spsi * yd
     W[OUTPUT.ground_speed_ips * LANES + l] = math.sqrt(xd * xd + yd * yd)
@@ -293,6 +290,11 @@ def derivative_block(W):
     roll and pitch (rad), wheel speeds (rad/s), forward and ground speed (in/s) and
     lateral acceleration (in/s^2).
     """
+    for angle in range(3):  # one inlined sine/cosine for the three Euler angles
+        for l in range(LANES):
+            sin_a, cos_a = sin_cos(W[(Y.roll_rad + angle) * LANES + l])
+            W[(TRIG.sin_roll + 2 * angle) * LANES + l] = sin_a
+            W[(TRIG.cos_roll + 2 * angle) * LANES + l] = cos_a
     for l in range(LANES):
         _kinematics(W, l)
     for tire in range(6):

@@ -76,6 +76,8 @@ DERIVED = _rows.group("ThesisDerived", (
 ))
 
 # Kinematics of the current stage, shared by the six tires.
+TRIG = _rows.group("Trig", ("sin_roll", "cos_roll", "sin_pitch", "cos_pitch", "sin_yaw", "cos_yaw"))
+"""Sines and cosines of the Euler angles (in the order of the angle states)."""
 ATTITUDE = _rows.group("Attitude", ("a11", "a12", "a13", "a21", "a22", "a23", "a31", "a32", "a33"))
 ATTITUDE_RATE = _rows.group("AttitudeRate", (
     "d11", "d12", "d13", "d21", "d22", "d23", "d31", "d32", "d33"))  # 1/s
@@ -88,7 +90,6 @@ SPIN = _rows.group("Spin", ("left_rad_per_s", "right_rad_per_s"))
 AXLE = _rows.group("Axle", ("left_x", "left_y", "left_z", "right_x", "right_y", "right_z"))
 """Axle unit directions, global."""
 EULER_RATES = _rows.group("EulerRates", ("roll", "pitch", "yaw"))  # rad/s
-HEADING = _rows.group("Heading", ("sin_yaw", "cos_yaw"))
 
 TIRE_OUTPUT = namedtuple("TireOutput", (
     "fx_lbf", "fy_lbf", "fz_lbf",               # force on the tire, global

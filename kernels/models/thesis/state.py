@@ -11,7 +11,7 @@ from .layout import COLUMN, DERIVED, PARAM_NAMES, P, Y
 N_PARAMS = len(PARAM_NAMES)
 
 
-@njit(inline="always", **EXACT)
+@njit(**EXACT)
 def init_lane(W, l, params):
     """Load one vehicle's parameter row (``PARAM_NAMES`` order) into lane l, with the
     constants derived from it and the listing's initial state: level, at rest, every
