@@ -186,3 +186,105 @@ def test_bad_configuration_is_named():
         find_critical_throttles([Configuration("jturn"), Configuration("jturn", {"tire_stiffness_lbf_per_in": -1})])
     with pytest.raises(ValueError, match=r"unknown maneuver 'nope'.*configuration 0"):
         find_critical_throttles([Configuration("nope")])
+
+
+def windowed_runner(overturn_windows=(), pitchover_windows=()):
+    """A stand-in for run_packed: every peak in a window lifts off, then overturns or pitches over.
+
+    Pitch-over comes at 1.2 s, overturn at 1.5 s: where the windows overlap, the pitch-over is first.
+    """
+    def inside(peak, windows):
+        return np.any([(peak >= low) & (peak <= high) for low, high in windows], axis=0) if windows else \
+            np.zeros(peak.shape, bool)
+
+    def run(packed, dt_s, overturn_roll_deg, n_threads=None):
+        names = variant(packed.model).result_names
+        out = np.full((len(packed), len(names)), np.nan)
+        col = {name: i for i, name in enumerate(names)}
+        over = inside(packed.peak, list(overturn_windows))
+        pitch = inside(packed.peak, list(pitchover_windows))
+        lifted = over | pitch
+        out[:, col["status_code"]] = np.select(
+            [over, pitch, lifted], [layout.STATUS.overturned, layout.STATUS.pitched_over, layout.STATUS.lifted],
+            layout.STATUS.finished)
+        out[:, col["steps_taken"]] = np.where(lifted, 1000, 6001)
+        out[:, col["first_liftoff_time_s"]] = np.where(lifted, 1.0, np.nan)
+        out[:, col["first_liftoff_tire_index"]] = np.where(lifted, 5, np.nan)
+        out[:, col["liftoff_time_RA_s"]] = np.where(lifted, 1.0, np.nan)
+        out[:, col["overturn_time_s"]] = np.where(over, 1.5, np.nan)
+        out[:, col["pitchover_time_s"]] = np.where(pitch, 1.2, np.nan)
+        return out
+
+    return run
+
+
+@pytest.mark.parametrize("start", [0.2001, 0.3456, 0.512, 0.777, 1.101])
+def test_no_window_wider_than_the_scan_step_is_missed_below_the_threshold(monkeypatch, start):
+    # the guarantee: a window of overturns 0.1001 wide (just wider than the 0.1 step) is always seen,
+    # and the threshold reported is its start, below a later, wider window
+    monkeypatch.setattr(search, "run_packed", windowed_runner([(start, start + 0.1001), (1.35, 9.0)]))
+    row = find_critical_throttles([Configuration("jturn")], events=("overturn",)).envelope.iloc[0]
+    assert row["outcome"] == "found"
+    assert abs(row["critical_throttle"] - start) <= TOL
+    assert row["non_monotone"] and row["n_transitions"] >= 2
+
+
+def test_a_window_narrower_than_the_scan_step_can_be_missed(monkeypatch):
+    # 0.33-0.36 holds no scan throttle (0.2, 0.3, 0.4, ...): the threshold is the next window's
+    monkeypatch.setattr(search, "run_packed", windowed_runner([(0.33, 0.36), (0.61234, 9.0)]))
+    row = find_critical_throttles([Configuration("jturn")], events=("overturn",)).envelope.iloc[0]
+    assert abs(row["critical_throttle"] - 0.61234) <= TOL and not row["non_monotone"]
+    # a step of 0.02 sees it
+    row = find_critical_throttles([Configuration("jturn")], events=("overturn",), coarse_step=0.02).envelope.iloc[0]
+    assert abs(row["critical_throttle"] - 0.33) <= TOL and row["non_monotone"]
+
+
+def test_every_transition_is_listed(monkeypatch):
+    monkeypatch.setattr(search, "run_packed", windowed_runner([(0.4567, 0.8), (1.05, 1.3)]))
+    result = find_critical_throttles([Configuration("jturn")], events=("overturn",))
+    rows = result.transitions
+    assert list(rows.columns) == list(search.TRANSITION_COLUMNS)
+    assert list(rows["kind"]) == ["onset", "end", "onset", "end"]
+    # the first onset was bisected to the tolerance, the others are the scan's brackets
+    first = rows.iloc[0]
+    assert first["throttle_below"] < 0.4567 <= first["throttle_above"]
+    assert first["throttle_above"] - first["throttle_below"] <= 2 * TOL + 1e-12
+    for (_, row), (below, above) in zip(rows.iloc[1:].iterrows(), [(0.8, 0.9), (1.0, 1.1), (1.3, 1.4)]):
+        assert row["throttle_below"] == pytest.approx(below) and row["throttle_above"] == pytest.approx(above)
+    assert (rows["axle_speed_above_rpm"] == 500.0 * rows["throttle_above"]).all()
+    envelope = result.envelope.iloc[0]
+    assert envelope["n_transitions"] == 4
+    assert envelope["transitions"].count("onset") == 2 and envelope["transitions"].count("end") == 2
+    assert envelope["interrupted_by"] == "plan end"
+
+
+def test_pitchover_is_a_search_event_and_interrupts_an_overturn(monkeypatch):
+    # overturns from 0.6, but from 0.9 up the vehicle pitches over first
+    monkeypatch.setattr(search, "run_packed", windowed_runner([(0.6, 9.0)], [(0.9, 9.0)]))
+    result = find_critical_throttles([Configuration("jturn")], events=("liftoff", "overturn", "pitchover"))
+    envelope = result.envelope.set_index("event")
+    assert abs(envelope.loc["overturn", "critical_throttle"] - 0.6) <= TOL
+    assert envelope.loc["overturn", "non_monotone"]
+    assert envelope.loc["overturn", "interrupted_by"] == "pitchover"
+    assert abs(envelope.loc["pitchover", "critical_throttle"] - 0.9) <= TOL
+    assert not envelope.loc["pitchover", "non_monotone"]
+    assert envelope.loc["pitchover", "event_time_s"] == 1.2
+    probes = result.probes
+    assert set(probes["exit_at"]) == {"liftoff", "overturn", "pitchover"}
+    top = probes[probes["peak_throttle"] == 1.5].iloc[0]
+    assert top["pitchover_seen"] and not top["overturn_seen"]
+
+
+def test_pitchover_search_on_the_thesis_model():
+    # the stiff-tired J-turn with a high CG flips end over end (|pitch| > 90 deg) before it overturns
+    result = find_critical_throttles([Configuration("jturn", {"cg_height_above_axle_in": 14.0,
+                                                              "tire_stiffness_lbf_per_in": 40.0})],
+                                     events=("pitchover",))
+    row = result.envelope.iloc[0]
+    assert row["outcome"] == "found"
+    again = simulate(Rollout("jturn", float(row["critical_throttle_high"]),
+                             {"cg_height_above_axle_in": 14.0, "tire_stiffness_lbf_per_in": 40.0})).iloc[0]
+    assert again["status"] == "pitched_over" and again["max_abs_pitch_deg"] > 90.0
+    below = simulate(Rollout("jturn", float(row["critical_throttle_low"]),
+                             {"cg_height_above_axle_in": 14.0, "tire_stiffness_lbf_per_in": 40.0})).iloc[0]
+    assert np.isnan(below["pitchover_time_s"]) or below["overturn_time_s"] < below["pitchover_time_s"]

@@ -1,4 +1,4 @@
-"""Critical-throttle search: the smallest peak throttle at which a tire lifts off or the vehicle overturns.
+"""Critical-throttle search: the smallest peak throttle at which a tire lifts off or the vehicle flips.
 
 For every configuration (a maneuver and a set of parameter overrides) and every event
 searched, a coarse scan over the throttle range brackets the first transition from
@@ -7,6 +7,20 @@ within the tolerance of the threshold. Each round runs the next probe of every
 still-open search in one batch (``run_packed``), so the kernel's lane blocks keep
 both cores busy. Probes stop early (``exit_at``): a coarse-scan probe, shared by the
 configuration's searches, at the last event searched; a bisection probe at its own.
+
+Events (``EVENTS``): ``liftoff`` (a tire leaves the ground), ``overturn`` (|roll|
+passes the overturn angle) and ``pitchover`` (|pitch| passes 90 deg: flipped end over
+end). Overturn and pitch-over each end a rollout physically (past either, the thesis
+model's Euler angles or its ground contact stop meaning anything), so a probe shows
+the one that came first: a vehicle that pitches over and later reaches 90 deg of roll
+has pitched over, not overturned.
+
+What the scan guarantees: its throttles are evenly spaced, at most ``coarse_step``
+apart, from the bottom to the top of the range, so every throttle interval wider
+than the step contains one of them. No window of throttles showing the event that
+is wider than the scan step lies below the reported threshold unseen; a window
+narrower than the step can. Bisection then finds a transition inside the bracket of
+the scan's first one.
 
 Outcomes of a search:
 
@@ -18,12 +32,20 @@ Outcomes of a search:
 - ``below_range``: the lowest probe already showed it; the critical values are null
   and ``critical_throttle_high`` is the bottom of the range.
 
-``non_monotone`` is True when the coarse scan saw the event at one throttle and not
-at a higher one: the reported threshold is then that of the first transition.
+Every transition the probes found (scan and bisection: between two neighbouring
+probed throttles, one showing the event and the other not) is listed:
+``SearchResult.transitions`` has one row per transition, the envelope's
+``transitions`` column the same as text and ``n_transitions`` their number.
+``non_monotone`` is True when a probe showed the event at one throttle and not at a
+higher one (an ``end`` transition); the reported threshold is then that of the first
+onset, and ``interrupted_by`` says what the probes just above each end did instead:
+``pitchover`` or ``overturn`` (the other terminal event came first), ``divergence``,
+or ``plan end`` (the plan ran out first).
 A probe whose state diverged counts as showing the event only if the event came
 before the divergence; ``n_diverged_probes`` says how many there were.
 """
 
+import itertools
 import math
 from dataclasses import dataclass, field
 
@@ -38,8 +60,15 @@ from ..model.thesis_vehicle import THESIS_DT_S
 from ..model.vehicle import vehicle_parameters
 from ..run.simulation import DEFAULT_OVERTURN_ROLL_DEG, run_packed, summary_frame
 
-EVENTS = ("liftoff", "overturn")
-"""Events a search can look for: a tire leaving the ground, |roll| beyond the overturn angle."""
+EVENTS = ("liftoff", "overturn", "pitchover")
+"""Events a search can look for: a tire leaving the ground, |roll| beyond the overturn angle,
+|pitch| beyond 90 deg."""
+
+DEFAULT_EVENTS = ("liftoff", "overturn")
+"""Events searched unless told otherwise."""
+
+TERMINAL_EVENTS = ("overturn", "pitchover")
+"""Events that end a rollout physically: a probe shows whichever came first."""
 
 OUTCOMES = ("found", "no_event", "below_range")
 
@@ -47,7 +76,8 @@ DEFAULT_THROTTLE_RANGE = (0.2, 1.5)
 DEFAULT_COARSE_STEP = 0.1
 DEFAULT_TOLERANCE = 0.001
 
-_EVENT_TIME_COLUMN = {"liftoff": "first_liftoff_time_s", "overturn": "overturn_time_s"}
+_EVENT_TIME_COLUMN = {"liftoff": "first_liftoff_time_s", "overturn": "overturn_time_s",
+                      "pitchover": "pitchover_time_s"}
 
 AT_EVENT_COLUMNS = (
     "first_liftoff_tire",
@@ -58,6 +88,7 @@ AT_EVENT_COLUMNS = (
     "lateral_accel_at_liftoff_g",
     "roll_at_liftoff_deg",
     "overturn_time_s",
+    "pitchover_time_s",
 )
 """Summary columns of the lowest probe showing the event, copied into the envelope."""
 
@@ -82,8 +113,9 @@ class SearchResult:
     (``configuration_frame``), then ``envelope_columns()``.
     ``probes``: one row per rollout run: the configuration's columns, ``round``
     (0 = coarse scan), ``purpose``, ``peak_throttle``, ``exit_at``, ``liftoff_seen``,
-    ``overturn_seen`` (null when the probe stopped at its lift-off), then
-    ``sweeper.SUMMARY_COLUMNS``.
+    ``overturn_seen``, ``pitchover_seen`` (null when the probe stopped before it could
+    tell: at its lift-off), then ``sweeper.SUMMARY_COLUMNS``.
+    ``transitions``: one row per transition the probes found (``TRANSITION_COLUMNS``).
     ``rounds``: batches run; ``n_rollouts``: rollouts run in all.
     """
 
@@ -91,6 +123,16 @@ class SearchResult:
     probes: pd.DataFrame
     rounds: int
     n_rollouts: int
+    transitions: pd.DataFrame = None
+
+
+TRANSITION_COLUMNS = ("configuration_id", "event", "kind", "throttle_below", "throttle_above",
+                      "axle_speed_below_rpm", "axle_speed_above_rpm", "status_without_event")
+"""Columns of ``SearchResult.transitions``: ``kind`` is ``onset`` (no event at ``throttle_below``,
+the event at ``throttle_above``) or ``end`` (the reverse); ``status_without_event`` says what
+the probe of the pair that did not show the event did instead (``pitchover``, ``overturn``,
+``divergence`` or ``plan end``); ``*_rpm`` are commanded axle
+speeds."""
 
 
 def coarse_throttles(throttle_range=DEFAULT_THROTTLE_RANGE, coarse_step=DEFAULT_COARSE_STEP):
@@ -157,31 +199,54 @@ def _run_round(configurations, probe_configs, probe_throttles, probe_exits, dt_s
     return summary.iloc[inverse].reset_index(drop=True)
 
 
-def _seen(summary, event):
-    return np.isfinite(summary[_EVENT_TIME_COLUMN[event]].to_numpy(dtype=float))
+def _seen(summary, event, exits):
+    """Per probe: whether it showed ``event`` first among the terminal events, and whether it could tell.
+
+    A probe stopped at its lift-off cannot tell whether it would have overturned or
+    pitched over.
+    """
+    times = {name: summary[column].to_numpy(dtype=float) for name, column in _EVENT_TIME_COLUMN.items()}
+    happened = np.isfinite(times[event])
+    if event in TERMINAL_EVENTS:
+        other = times[TERMINAL_EVENTS[1 - TERMINAL_EVENTS.index(event)]]
+        happened &= ~(np.isfinite(other) & (other < times[event]))
+    stopped_early = (np.asarray(exits, dtype=object) == "liftoff") & np.isfinite(times["liftoff"])
+    known = np.ones(happened.size, dtype=bool) if event == "liftoff" else ~stopped_early
+    return happened & known, known
 
 
-def find_critical_throttles(configurations, events=EVENTS, throttle_range=DEFAULT_THROTTLE_RANGE,
+def _coarse_exit(events):
+    """Exit mode of the coarse scan: the last event searched (an overturn or a pitch-over
+    always follows a lift-off, so one rollout answers them all)."""
+    for event in ("overturn", "pitchover", "liftoff"):
+        if event in events:
+            return event
+
+
+def find_critical_throttles(configurations, events=DEFAULT_EVENTS, throttle_range=DEFAULT_THROTTLE_RANGE,
                             coarse_step=DEFAULT_COARSE_STEP, tolerance=DEFAULT_TOLERANCE,
                             dt_s=THESIS_DT_S, overturn_roll_deg=DEFAULT_OVERTURN_ROLL_DEG,
                             n_threads=None):
     """Find, per configuration and event, the smallest peak throttle at which the event occurs.
 
     The coarse scan runs every configuration once per scan throttle, stopping at the
-    last event searched (an overturn is always preceded by a lift-off, so one rollout
-    answers both); each bisection probe then stops at the event its search is for.
+    last event searched; each bisection probe then stops at the event its search is
+    for. No window of throttles showing the event that is wider than ``coarse_step``
+    lies unseen below the reported threshold (see the module's docstring).
 
     Parameters
     ----------
     configurations : sequence of Configuration
     events : sequence of str
         Any of ``EVENTS``: "liftoff" (a tire leaves the ground), "overturn" (|roll|
-        beyond ``overturn_roll_deg``).
+        beyond ``overturn_roll_deg`` before any pitch-over), "pitchover" (|pitch|
+        beyond 90 deg before any overturn). Default ``DEFAULT_EVENTS``.
     throttle_range : (float, float)
         Peak throttles searched (dimensionless; x motor no-load speed = commanded
         axle speed, rpm).
     coarse_step : float
-        Largest spacing of the coarse scan.
+        Largest spacing of the coarse scan, throttle: the widest event window that
+        can go unseen below the reported threshold.
     tolerance : float
         Half-width of the final bracket, throttle (0.001 = 0.5 rpm of axle speed at
         motor_no_load_speed_rpm = 500 rpm, the thesis vehicle).
@@ -196,7 +261,8 @@ def find_critical_throttles(configurations, events=EVENTS, throttle_range=DEFAUL
     -------
     SearchResult
         ``envelope`` has per (configuration, event): ``outcome``, ``non_monotone``,
-        ``critical_throttle`` (bracket midpoint), its bracket and tolerance,
+        ``n_transitions``, ``transitions``, ``interrupted_by``, ``critical_throttle``
+        (bracket midpoint), its bracket and tolerance,
         ``critical_commanded_axle_speed_rpm``, ``event_time_s`` and the lift-off
         quantities of the lowest probe that showed the event (``AT_EVENT_COLUMNS``:
         which tire lifted first, wheel speeds rpm, forward speed in/s, lateral
@@ -222,14 +288,14 @@ def find_critical_throttles(configurations, events=EVENTS, throttle_range=DEFAUL
                        list(purposes), summary))
         return summary
 
-    coarse_exit = "overturn" if "overturn" in events else "liftoff"
     n_coarse = n_configs * grid.size
+    coarse_exits = [_coarse_exit(events)] * n_coarse
     summary = run(np.repeat(np.arange(n_configs), grid.size), np.tile(grid, n_configs),
-                  [coarse_exit] * n_coarse, ["coarse scan"] * n_coarse)
-    seen_by_event = {event: _seen(summary, event).reshape(n_configs, grid.size) for event in events}
+                  coarse_exits, ["coarse scan"] * n_coarse)
+    seen_by_event = {event: _seen(summary, event, coarse_exits)[0].reshape(n_configs, grid.size)
+                     for event in events}
 
     outcome = np.empty(n_units, dtype=object)
-    non_monotone = np.zeros(n_units, dtype=bool)
     low = np.full(n_units, np.nan)
     high = np.full(n_units, np.nan)
     high_row = [None] * n_units  # summary row (a Series) of the lowest probe with the event
@@ -240,7 +306,6 @@ def find_critical_throttles(configurations, events=EVENTS, throttle_range=DEFAUL
             outcome[u] = "no_event"  # no bracket: the searched range is in throttle_range_high
             continue
         first = int(np.argmax(seen))
-        non_monotone[u] = not seen[first:].all()
         high[u] = grid[first]
         high_row[u] = summary.iloc[c * grid.size + first]
         if first == 0:
@@ -256,7 +321,7 @@ def find_critical_throttles(configurations, events=EVENTS, throttle_range=DEFAUL
         mid = 0.5 * (low[open_units] + high[open_units])
         exits = list(unit_event[open_units])
         summary = run(unit_config[open_units], mid, exits, [f"bisection {e}" for e in exits])
-        seen_mid = {event: _seen(summary, event) for event in events}
+        seen_mid = {event: _seen(summary, event, exits)[0] for event in events}
         for i, u in enumerate(open_units):
             if seen_mid[unit_event[u]][i]:
                 high[u] = mid[i]
@@ -265,9 +330,10 @@ def find_critical_throttles(configurations, events=EVENTS, throttle_range=DEFAUL
                 low[u] = mid[i]
 
     probes = _probe_frame(configurations, rounds)
-    envelope = _envelope_frame(configurations, unit_config, unit_event, outcome, non_monotone, low,
-                               high, high_row, n_max_rpm, probes, throttle_range)
-    return SearchResult(envelope, probes, len(rounds), len(probes))
+    transitions = _transition_frame(probes, events, n_max_rpm)
+    envelope = _envelope_frame(configurations, unit_config, unit_event, outcome, low, high, high_row,
+                               n_max_rpm, probes, transitions, throttle_range)
+    return SearchResult(envelope, probes, len(rounds), len(probes), transitions)
 
 
 def _probe_frame(configurations, rounds):
@@ -279,16 +345,54 @@ def _probe_frame(configurations, rounds):
         head["purpose"] = purposes
         head["peak_throttle"] = throttles
         head["exit_at"] = exits
-        lifted = _seen(summary, "liftoff")
-        overturned = _seen(summary, "overturn")
-        head["liftoff_seen"] = lifted
-        # a probe stopped at its lift-off cannot say whether it would have overturned
-        stopped_early = np.asarray(exits, dtype=object) == "liftoff"
-        head["overturn_seen"] = pd.array(
-            [None if (early and lift) else bool(over)
-             for early, lift, over in zip(stopped_early, lifted, overturned)], dtype="boolean")
+        for event in EVENTS:
+            seen, known = _seen(summary, event, exits)
+            head[f"{event}_seen"] = (seen if known.all() else
+                                     pd.array([bool(s) if k else None for s, k in zip(seen, known)],
+                                              dtype="boolean"))
         parts.append(pd.concat([head, summary], axis=1))
-    return pd.concat(parts, ignore_index=True)
+    probes = pd.concat(parts, ignore_index=True)
+    for event in TERMINAL_EVENTS:  # one dtype whatever the rounds held
+        probes[f"{event}_seen"] = probes[f"{event}_seen"].astype("boolean")
+    return probes
+
+
+def _without_event(probe, event):
+    """What a probe that did not show ``event`` did instead, as ``interrupted_by`` says it."""
+    if probe["status"] == "diverged":
+        return "divergence"
+    for other in TERMINAL_EVENTS:
+        if other != event and pd.notna(probe[f"{other}_seen"]) and bool(probe[f"{other}_seen"]):
+            return other
+    return "plan end"
+
+
+def _transition_frame(probes, events, n_max_rpm):
+    """Every change of an event's presence between neighbouring probed throttles of a configuration."""
+    rows = []
+    by_configuration = list(probes.groupby("configuration_id", sort=True))
+    for (configuration_id, part), event in itertools.product(by_configuration, events):
+        known = part[part[f"{event}_seen"].notna()].sort_values("peak_throttle", kind="stable")
+        known = known.drop_duplicates("peak_throttle")
+        throttle = known["peak_throttle"].to_numpy(float)
+        seen = known[f"{event}_seen"].to_numpy(bool)
+        rpm = n_max_rpm[configuration_id]
+        for i in np.flatnonzero(seen[1:] != seen[:-1]):
+            onset = bool(seen[i + 1])
+            rows.append({
+                "configuration_id": int(configuration_id), "event": event,
+                "kind": "onset" if onset else "end",
+                "throttle_below": throttle[i], "throttle_above": throttle[i + 1],
+                "axle_speed_below_rpm": throttle[i] * rpm, "axle_speed_above_rpm": throttle[i + 1] * rpm,
+                "status_without_event": _without_event(known.iloc[i if onset else i + 1], event)})
+    frame = pd.DataFrame(rows, columns=list(TRANSITION_COLUMNS))
+    return frame.astype({"configuration_id": "int64", "event": object, "kind": object,
+                         "status_without_event": object})
+
+
+def _transition_text(part):
+    return "; ".join(f"{kind} {below:.4f}-{above:.4f}" for kind, below, above in
+                     zip(part["kind"], part["throttle_below"], part["throttle_above"]))
 
 
 def _nullable(values):
@@ -296,15 +400,23 @@ def _nullable(values):
                      for v in values], dtype="Float64")
 
 
-def _envelope_frame(configurations, unit_config, unit_event, outcome, non_monotone, low, high,
-                    high_row, n_max_rpm, probes, throttle_range):
+def _envelope_frame(configurations, unit_config, unit_event, outcome, low, high, high_row, n_max_rpm,
+                    probes, transitions, throttle_range):
     inputs = configuration_frame(configurations)
     frame = inputs.iloc[unit_config].reset_index(drop=True)
     found = outcome == "found"
     critical = np.where(found, 0.5 * (low + high), np.nan)
+    by_unit = {key: part for key, part in transitions.groupby(["configuration_id", "event"], sort=False)}
+    empty = transitions.iloc[0:0]
+    unit_transitions = [by_unit.get((int(c), e), empty) for c, e in zip(unit_config, unit_event)]
     frame["event"] = unit_event
     frame["outcome"] = outcome
-    frame["non_monotone"] = non_monotone
+    frame["non_monotone"] = [bool((part["kind"] == "end").any()) for part in unit_transitions]
+    frame["n_transitions"] = [len(part) for part in unit_transitions]
+    frame["transitions"] = [_transition_text(part) if len(part) else None for part in unit_transitions]
+    frame["interrupted_by"] = [
+        ", ".join(dict.fromkeys(part.loc[part["kind"] == "end", "status_without_event"])) or None
+        for part in unit_transitions]
     frame["critical_throttle"] = _nullable(critical)
     frame["critical_throttle_tolerance"] = _nullable(np.where(found, 0.5 * (high - low), np.nan))
     frame["critical_throttle_low"] = _nullable(low)
@@ -337,7 +449,8 @@ def _envelope_frame(configurations, unit_config, unit_event, outcome, non_monoto
 
 def envelope_columns():
     """Column names of ``SearchResult.envelope`` after the configuration's own columns."""
-    return ("event", "outcome", "non_monotone", "critical_throttle", "critical_throttle_tolerance",
-            "critical_throttle_low", "critical_throttle_high", "critical_commanded_axle_speed_rpm",
-            "event_time_s", *AT_EVENT_COLUMNS, "tires_lifted", "throttle_range_low",
-            "throttle_range_high", "search_limit_axle_speed_rpm", "n_probes", "n_diverged_probes")
+    return ("event", "outcome", "non_monotone", "n_transitions", "transitions", "interrupted_by",
+            "critical_throttle", "critical_throttle_tolerance", "critical_throttle_low",
+            "critical_throttle_high", "critical_commanded_axle_speed_rpm", "event_time_s",
+            *AT_EVENT_COLUMNS, "tires_lifted", "throttle_range_low", "throttle_range_high",
+            "search_limit_axle_speed_rpm", "n_probes", "n_diverged_probes")
