@@ -11,10 +11,13 @@ from sweeper.model.maneuvers import (
     NAMED_PLANS,
     STUDY_PLANS,
     THESIS_TEXT_PLANS,
+    ZERO_CUT_S,
     Plan,
+    check_plan,
     load_plan,
     plan_named,
     plan_names,
+    with_settle,
 )
 
 
@@ -89,7 +92,7 @@ def test_toml_plan_round_trip(tmp_path):
 
 def test_csv_plan_round_trip_named_after_the_file(tmp_path):
     path = tmp_path / "my_turn.csv"
-    path.write_text("# a user plan\ntime_s,left,right\n0,0,0\n0.5,1,1\n1.0,1,0\n")
+    path.write_text("# a user plan\ntimes_s,left,right\n0,0,0\n0.5,1,1\n1.0,1,0\n")
     plan = load_plan(path)
     assert plan.name == "my_turn"
     assert plan.times_s == (0.0, 0.5, 1.0) and plan.left == (0.0, 1.0, 1.0) and plan.right == (0.0, 1.0, 0.0)
@@ -98,7 +101,7 @@ def test_csv_plan_round_trip_named_after_the_file(tmp_path):
 
 def test_peak_throttle_scales_a_user_plan(tmp_path):
     path = tmp_path / "hold.csv"
-    path.write_text("time_s,left,right\n0,0,0\n0.1,1,0.5\n0.2,1,0.5\n")
+    path.write_text("times_s,left,right\n0,0,0\n0.1,1,0.5\n0.2,1,0.5\n")
     history = trajectory(Rollout(load_plan(path), 0.6), every=1)
     at_hold = history[np.isclose(history["t_s"], 0.15)].iloc[0]
     assert at_hold["throttle_left"] == pytest.approx(0.6)
@@ -106,12 +109,15 @@ def test_peak_throttle_scales_a_user_plan(tmp_path):
 
 
 @pytest.mark.parametrize("text, message", [
-    ("time_s,left\n0,0\n1,1\n", "lacks right"),
-    ("time_s,left,right\n0,0,0\n1,x,1\n", "left in data row 2 must be a number"),
-    ("time_s,left,right\n0,0,0\n1,1,1\n1,1,1\n", "times_s must increase"),
-    ("time_s,left,right\n0.5,0,0\n1,1,1\n", "times_s must start at 0"),
-    ("time_s,left,right\n0,0,0\n", "at least 2 breakpoints"),
-    ("time_s,left,right\n0,0,0\n1,nan,1\n", "must be finite"),
+    ("times_s,left\n0,0\n1,1\n", "lacks right"),
+    ("times_s,left,right\n0,0,0\n1,x,1\n", "left in data row 2 must be a number"),
+    ("times_s,left,right\n0,0,0\n1,1,1\n1,1,1\n", "times_s must increase"),
+    ("times_s,left,right\n0.5,0,0\n1,1,1\n", "times_s must start at 0"),
+    ("times_s,left,right\n0,0,0\n", "at least 2 breakpoints"),
+    ("times_s,left,right\n0,0,0\n1,nan,1\n", "must be finite"),
+    ("times_s,left,rihgt\n0,0,0\n1,1,1\n", "unknown column 'rihgt'; expected times_s,left,right"),
+    ("times_s,left,right,right\n0,0,0,0\n1,1,1,1\n", "column 'right' appears twice"),
+    ("time_s,left,right\n0,0,0\n1,1,1\n", "column 'time_s' is called 'times_s'"),
 ])
 def test_bad_csv_plans_are_rejected_naming_the_file(tmp_path, text, message):
     path = tmp_path / "bad.csv"
@@ -126,6 +132,7 @@ def test_bad_csv_plans_are_rejected_naming_the_file(tmp_path, text, message):
     ("times_s = [0, 1]\nleft = [0, 1]\nright = [0, 'a']\n", r"right\[1\] must be a number"),
     ("times_s = [0, 1]\nleft = [0, 1]\nright = [0, 1]\nspeed = 2\n", "unknown keys"),
     ("times_s = [0, 1\n", "not valid TOML"),
+    ("time_s = [0, 1]\nleft = [0, 1]\nright = [0, 1]\n", "key 'time_s' is called 'times_s'"),
 ])
 def test_bad_toml_plans_are_rejected(tmp_path, text, message):
     path = tmp_path / "bad.toml"
@@ -148,3 +155,39 @@ def test_named_plan_durations_are_what_their_descriptions_say():
     assert durations == {"straight": 8.0, "jturn": 6.0, "lane_change": 8.0, "sturn_long": 11.0,
                          "circle": 10.0, "accelerating_straight": 8.0, "steady_circle": 40.0}
     assert all(math.isfinite(d) for d in durations.values())
+
+
+def test_settle_phase_holds_or_zeroes_the_throttle():
+    lane = plan_named("lane_change")
+    held = with_settle(lane, 2.0, "hold")
+    assert held.name == "lane_change" and held.duration_s == 10.0 and held.maneuver_duration_s == 8.0
+    assert held.times_s[:-1] == lane.times_s and held.times_s[-1] == 10.0
+    assert (held.left[-1], held.right[-1]) == (1, 1)
+    zeroed = with_settle(lane, 2.0, "zero")  # lane_change ends at full throttle: a cut, then zero
+    assert zeroed.times_s[-2:] == (8.0 + ZERO_CUT_S, 10.0) and zeroed.left[-2:] == (0.0, 0.0)
+    check_plan(zeroed)
+    # the J-turn ends at zero throttle: both settle the same way, with one breakpoint more
+    jturn = plan_named("jturn")
+    assert with_settle(jturn, 2.0, "hold").times_s == with_settle(jturn, 2.0, "zero").times_s == (
+        *jturn.times_s, 8.0)
+    assert with_settle(jturn, 0.0) is jturn
+    mirrored = with_settle(jturn, 2.0).mirrored()
+    assert mirrored.settle_s == 2.0 and mirrored.maneuver_duration_s == 6.0
+    history = trajectory(Rollout(zeroed, 0.8), every=100)
+    assert history["t_s"].iloc[-1] == pytest.approx(10.0, abs=0.1)
+    after = history[history["t_s"] > 8.01]
+    assert (after["throttle_left"] == 0).all() and (after["throttle_right"] == 0).all()
+    history = trajectory(Rollout(held, 0.8), every=100)
+    np.testing.assert_allclose(history.loc[history["t_s"] > 8.0, "throttle_left"], 0.8)
+
+
+@pytest.mark.parametrize("args, message", [
+    ((-1.0, "hold"), "settle_s must be"),
+    ((float("nan"), "hold"), "settle_s must be"),
+    ((1.0, "brake"), "settle_throttle must be one of hold, zero, got 'brake'"),
+])
+def test_bad_settle_phase_is_refused_naming_the_field(args, message):
+    with pytest.raises(ValueError, match=message):
+        with_settle(plan_named("jturn"), *args)
+    with pytest.raises(ValueError, match="already has a settle phase"):
+        with_settle(with_settle(plan_named("jturn"), 1.0), 1.0)

@@ -99,7 +99,7 @@ def test_csv_rows_are_read_relative_to_the_spec_and_named_by_line_in_errors(tmp_
 
 def test_plans_may_come_from_plan_files(tmp_path):
     (tmp_path / "plans").mkdir()
-    (tmp_path / "plans" / "swerve.csv").write_text("time_s,left,right\n0,0,0\n0.2,1,1\n0.4,1,0\n")
+    (tmp_path / "plans" / "swerve.csv").write_text("times_s,left,right\n0,0,0\n0.2,1,1\n0.4,1,0\n")
     spec = read_spec(write(tmp_path, '[[plans]]\nfile = "plans/swerve.csv"\n'
                                      '[grid]\nmaneuver = ["swerve"]\npeak_throttle = [0.9, 1.0]\n'))
     table = rollout_table(spec)

@@ -15,6 +15,10 @@ Three families of named plans:
 
 Every named plan also exists mirrored (left and right swapped), as
 ``<name>_mirrored``. User plans are read from TOML or CSV with ``load_plan``.
+
+A plan may end with a settle phase (``with_settle``): extra time after the maneuver,
+the throttle held at its last value or cut to zero, so that motion the maneuver
+started (a roll that has not yet reached 90 deg when the plan ends) can finish.
 """
 
 import csv
@@ -37,15 +41,23 @@ class Plan:
     left: tuple
     right: tuple
     description: str = ""
+    settle_s: float = 0.0
+    settle_throttle: str = "hold"
 
     @property
     def duration_s(self):
+        """Length of the whole plan, settle phase included, s."""
         return self.times_s[-1]
+
+    @property
+    def maneuver_duration_s(self):
+        """Length of the plan before its settle phase, s."""
+        return self.times_s[-1] - self.settle_s
 
     def mirrored(self):
         """The same plan with left and right swapped (turns the other way)."""
         return Plan(self.name + MIRROR_SUFFIX, self.times_s, self.right, self.left,
-                    f"{self.description} (left and right swapped)")
+                    f"{self.description} (left and right swapped)", self.settle_s, self.settle_throttle)
 
     def as_arrays(self):
         return (np.asarray(self.times_s, float), np.asarray(self.left, float),
@@ -96,6 +108,60 @@ STUDY_PLANS = {
 
 NAMED_PLANS = {**LISTING_PLANS, **THESIS_TEXT_PLANS, **STUDY_PLANS}
 """Every plan ``plan_named`` knows without the mirror suffix."""
+
+
+SETTLE_THROTTLES = ("hold", "zero")
+"""What the throttle does in a settle phase: stays at the plan's last value, or is cut to zero."""
+
+ZERO_CUT_S = 0.001
+"""A settle phase at zero throttle cuts the throttle linearly over this time, s (one thesis step);
+a ramp, not a jump, because breakpoint times must increase."""
+
+
+def with_settle(plan, settle_s, settle_throttle="hold"):
+    """``plan`` followed by ``settle_s`` seconds of settle phase, the throttle held or zero.
+
+    Parameters
+    ----------
+    plan : Plan
+        A plan without a settle phase.
+    settle_s : float
+        Length of the settle phase, s (0: the plan unchanged).
+    settle_throttle : {"hold", "zero"}
+        "hold" keeps each side's last throttle; "zero" cuts both to zero over
+        ``ZERO_CUT_S``. The listing's motor law (torque proportional to throttle x
+        no-load speed minus wheel speed) makes zero throttle a strong brake on a
+        moving vehicle, so "zero" is a maneuver of its own where the plan ends
+        under throttle; plans that end at zero throttle (jturn, circle) settle the
+        same either way.
+
+    Returns a Plan of the same name with the phase's breakpoints appended,
+    ``settle_s`` and ``settle_throttle`` set. Raises ValueError naming the field.
+    """
+    if settle_throttle not in SETTLE_THROTTLES:
+        raise ValueError(f"settle_throttle must be one of {', '.join(SETTLE_THROTTLES)}, got {settle_throttle!r}")
+    if isinstance(settle_s, bool) or not isinstance(settle_s, (int, float)) or not (
+            math.isfinite(settle_s) and settle_s >= 0):
+        raise ValueError(f"settle_s must be a finite number of seconds >= 0, got {settle_s!r}")
+    if plan.settle_s:
+        raise ValueError(f"plan {plan.name!r} already has a settle phase of {plan.settle_s:g} s")
+    if settle_s == 0:
+        return plan
+    end = plan.times_s[-1]
+    times, left, right = list(plan.times_s), list(plan.left), list(plan.right)
+    if settle_throttle == "zero" and (left[-1] != 0 or right[-1] != 0):
+        cut = min(ZERO_CUT_S, settle_s / 2.0)
+        times.append(end + cut)
+        left.append(0.0)
+        right.append(0.0)
+    times.append(end + float(settle_s))
+    left.append(left[-1] if settle_throttle == "hold" else 0.0)
+    right.append(right[-1] if settle_throttle == "hold" else 0.0)
+    settle = (f"{float(settle_s):g} s settle phase, throttle "
+              f"{'held' if settle_throttle == 'hold' else 'cut to zero'}")
+    description = f"{plan.description} + {settle}" if plan.description else settle
+    return Plan(plan.name, tuple(times), tuple(left), tuple(right), description, float(settle_s),
+                settle_throttle)
 
 
 def plan_names():
@@ -175,7 +241,20 @@ def check_plan(plan, where=""):
                          f"{float(times[k - 1])!r} at row {k}{suffix}")
 
 
-CSV_COLUMNS = ("time_s", "left", "right")
+CSV_COLUMNS = ("times_s", "left", "right")
+"""Columns of a CSV plan: the names of the TOML plan's arrays and of a sweep spec's plans."""
+
+_RENAMED = {"time_s": "times_s"}
+"""Names plan files used to accept, and the one to use now."""
+
+
+def _renamed_hint(where, kind, names):
+    """A one-line error for the first old name in ``names``, or None."""
+    for name in names:
+        if name in _RENAMED:
+            return ValueError(f"{where}: {kind} {name!r} is called {_RENAMED[name]!r} "
+                              f"(one name in CSV and TOML plans and sweep specs)")
+    return None
 
 
 def load_plan(path):
@@ -189,8 +268,9 @@ def load_plan(path):
         left    = [0.0, 1.0, 1.0, 1.0, 0.0]
         right   = [0.0, 1.0, 1.0, 0.0, 0.0]
 
-    CSV: a header ``time_s,left,right`` then one breakpoint a row; lines starting
-    with ``#`` are skipped; the name is the file's stem.
+    CSV: a header ``times_s,left,right`` (those three columns, any order, no other)
+    then one breakpoint a row; lines starting with ``#`` are skipped; the name is the
+    file's stem.
 
     Entries are fractions of the peak throttle (a rollout's peak multiplies them);
     times are in s, start at 0 and increase. Raises ValueError naming the file and
@@ -227,7 +307,10 @@ def _plan_from_toml(path):
         data = tomllib.loads(path.read_text())
     except tomllib.TOMLDecodeError as err:
         raise ValueError(f"{where}: not valid TOML: {err}") from None
-    unknown = sorted(set(data) - {"name", "description", *CSV_COLUMNS[1:], "times_s"})
+    unknown = sorted(set(data) - {"name", "description", *CSV_COLUMNS})
+    renamed = _renamed_hint(where, "key", unknown)
+    if renamed:
+        raise renamed
     if unknown:
         raise ValueError(f"{where}: unknown keys {unknown}; expected name, description, times_s, left, right")
     missing = [key for key in ("times_s", "left", "right") if key not in data]
@@ -248,6 +331,15 @@ def _plan_from_csv(path):
     if not rows:
         raise ValueError(f"{where}: empty; expected a header {','.join(CSV_COLUMNS)}")
     header = [cell.strip() for cell in rows[0]]
+    renamed = _renamed_hint(where, "column", header)
+    if renamed:
+        raise renamed
+    unknown = [name for name in header if name not in CSV_COLUMNS]
+    if unknown:
+        raise ValueError(f"{where}: unknown column {unknown[0]!r}; expected {','.join(CSV_COLUMNS)}")
+    doubled = sorted({name for name in header if header.count(name) > 1})
+    if doubled:
+        raise ValueError(f"{where}: column {doubled[0]!r} appears twice in the header")
     missing = [name for name in CSV_COLUMNS if name not in header]
     if missing:
         raise ValueError(f"{where}: header {header} lacks {', '.join(missing)} "
@@ -266,5 +358,5 @@ def _plan_from_csv(path):
             if not math.isfinite(value):
                 raise ValueError(f"{where}: {name} in data row {line - 1} must be finite, got {cell!r}")
             columns[name].append(value)
-    return Plan(path.stem, tuple(columns["time_s"]), tuple(columns["left"]), tuple(columns["right"]),
+    return Plan(path.stem, tuple(columns["times_s"]), tuple(columns["left"]), tuple(columns["right"]),
                 f"user plan from {path.name}")
