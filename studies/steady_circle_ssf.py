@@ -31,9 +31,12 @@ from sweeper.analysis.plots import ssf_comparison
 from sweeper.analysis.search import Configuration, find_critical_throttles
 from sweeper.model.rollout import Rollout
 from sweeper.model.vehicle import vehicle_parameters
+from sweeper.provenance import markdown_header, provenance, write_parquet
 from sweeper.run.simulation import trajectories
 
-from .common import output_folder, parse_values
+from .common import StudyFolder, parse_values
+
+STUDY = "studies.steady_circle_ssf"
 
 CG = "cg_height_above_axle_in"
 STIFFNESS = "tire_stiffness_lbf_per_in"
@@ -132,7 +135,10 @@ def run_study(out_dir, cg_heights_in=DEFAULT_CG_HEIGHTS_IN, stiffnesses_lbf_per_
               n_threads=None, out=sys.stdout):
     """Run both circles over the grid; write the table, the figure and the summary paragraph."""
     started = time.perf_counter()
-    folder = output_folder(out_dir)
+    record = provenance(STUDY, {"cg_heights_in": list(map(float, cg_heights_in)),
+                                "stiffnesses_lbf_per_in": list(map(float, stiffnesses_lbf_per_in)),
+                                "n_threads": n_threads})
+    folder = StudyFolder(out_dir, STUDY, record)
     grid = [{CG: float(h), STIFFNESS: float(k)} for k in stiffnesses_lbf_per_in for h in cg_heights_in]
     params = [vehicle_parameters(overrides) for overrides in grid]
 
@@ -158,14 +164,15 @@ def run_study(out_dir, cg_heights_in=DEFAULT_CG_HEIGHTS_IN, stiffnesses_lbf_per_
     table["search_outcome"] = table["search_outcome"].fillna("")
 
     note = explain(table)
-    files = [folder / "ssf.parquet", folder / "ssf.csv"]
-    table.to_parquet(files[0], index=False)
+    # a CSV has no footer: its provenance is in the folder's _study.json
+    files = [write_parquet(table, folder.path("ssf.parquet"), record), folder.path("ssf.csv")]
     table.to_csv(files[1], index=False)
-    files.append(ssf_comparison(table, folder / "figures" / "ssf_lateral_accel.png"))
+    files.append(ssf_comparison(table, folder.path("figures/ssf_lateral_accel.png")))
     wall = time.perf_counter() - started
-    text = (f"# Lateral acceleration at lift-off against the static stability factor\n\n{note}\n\n"
+    text = ("# Lateral acceleration at lift-off against the static stability factor\n\n"
+            + "\n".join(markdown_header(record)) + f"\n\n{note}\n\n"
             + _markdown_table(table) + f"\n\n(Computed in {wall:.1f} s.)\n")
-    files.append(folder / "ssf_summary.md")
+    files.append(folder.path("ssf_summary.md"))
     files[-1].write_text(text)
     print(note, file=out)
     print(f"\nwritten: {', '.join(str(f) for f in files)} ({wall:.1f} s)", file=out)
@@ -277,15 +284,17 @@ def main(argv=None):
     parser.add_argument("--quick", action="store_true",
                         help=f"small grid for CI: CG {','.join(f'{v:g}' for v in QUICK_CG_HEIGHTS_IN)} in, "
                              f"k {','.join(f'{v:g}' for v in QUICK_STIFFNESSES_LBF_PER_IN)} lbf/in")
-    parser.add_argument("--cg-heights", type=parse_values, metavar="VALUES",
+    parser.add_argument("--cg-heights", metavar="VALUES",
                         help="CG heights above the axle [in], 'start:stop:step' or comma list (default: 0:20:2)")
-    parser.add_argument("--stiffnesses", type=parse_values, metavar="VALUES",
+    parser.add_argument("--stiffnesses", metavar="VALUES",
                         help="tire stiffnesses [lbf/in] (default: 10,40)")
     parser.add_argument("--threads", type=int, metavar="N", help="Numba threads (default: all)")
     args = parser.parse_args(argv)
-    cg = args.cg_heights or (QUICK_CG_HEIGHTS_IN if args.quick else DEFAULT_CG_HEIGHTS_IN)
-    k = args.stiffnesses or (QUICK_STIFFNESSES_LBF_PER_IN if args.quick else DEFAULT_STIFFNESSES_LBF_PER_IN)
     try:
+        cg = (parse_values(args.cg_heights, "--cg-heights") if args.cg_heights
+              else QUICK_CG_HEIGHTS_IN if args.quick else DEFAULT_CG_HEIGHTS_IN)
+        k = (parse_values(args.stiffnesses, "--stiffnesses") if args.stiffnesses
+             else QUICK_STIFFNESSES_LBF_PER_IN if args.quick else DEFAULT_STIFFNESSES_LBF_PER_IN)
         run_study(args.out, cg, k, args.threads)
     except (ValueError, FileNotFoundError) as err:
         print(f"steady_circle_ssf: error: {err}", file=sys.stderr)

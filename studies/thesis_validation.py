@@ -27,9 +27,12 @@ from kernels.layout import TIRES
 from sweeper.analysis.search import Configuration, find_critical_throttles
 from sweeper.model.rollout import Rollout
 from sweeper.model.thesis_vehicle import THESIS_RAMP_SLOPE_DEG, thesis_defaults
+from sweeper.provenance import markdown_header, provenance
 from sweeper.run.simulation import simulate
 
-from .common import output_folder
+from .common import THESIS_STATEMENTS, StudyFolder
+
+STUDY = "studies.thesis_validation"
 
 DISTANCE_TOLERANCE = 0.02
 """Relative tolerance on distances: the thesis calls its 1.9 % MATLAB/Adams gap a match."""
@@ -60,10 +63,10 @@ ROLLOUTS = {
     "accel_flat_no_rr": Rollout("accelerating_straight", ACCELERATING_PEAK, {"tire_rolling_resistance_coeff": 0.0}),
     "accel_ramp_no_rr": Rollout("accelerating_straight", ACCELERATING_PEAK,
                                 {"ground_slope_deg": THESIS_RAMP_SLOPE_DEG, "tire_rolling_resistance_coeff": 0.0}),
-    "lane_430": Rollout("lane_change", 430 / NO_LOAD_RPM),
-    "lane_510": Rollout("lane_change", 510 / NO_LOAD_RPM),
-    "jturn_415": Rollout("jturn", 415 / NO_LOAD_RPM),
-    "jturn_530": Rollout("jturn", 530 / NO_LOAD_RPM),
+    "lane_430": Rollout("lane_change", THESIS_STATEMENTS["lane_change"]["safe_rpm"] / NO_LOAD_RPM),
+    "lane_510": Rollout("lane_change", THESIS_STATEMENTS["lane_change"]["overturned_rpm"] / NO_LOAD_RPM),
+    "jturn_415": Rollout("jturn", THESIS_STATEMENTS["jturn"]["safe_rpm"] / NO_LOAD_RPM),
+    "jturn_530": Rollout("jturn", THESIS_STATEMENTS["jturn"]["overturned_rpm"] / NO_LOAD_RPM),
     "plan02_0.88_k10": Rollout("jturn", 0.88),
     "plan02_0.90_k10": Rollout("jturn", 0.90),
     "plan02_0.99_k10": Rollout("jturn", 0.99),
@@ -287,13 +290,14 @@ def validation_table(evidence):
                   "why_not"]]
 
 
-def markdown(table, wall_s):
+def markdown(table, wall_s, record=None):
     def cell(text):
         return str(text).replace("|", "/").replace("\n", " ")
     n_agree = int(table["agree"].sum())
     lines = [
         "# The thesis's stated results against the model",
         "",
+        *(markdown_header(record) + [""] if record else []),
         "Every 'our value' below was computed by running the model (the faithful port of the thesis "
         "listing) in this run; axle speed is the thesis's convention, commanded = peak throttle x "
         f"motor_no_load_speed_rpm ({NO_LOAD_RPM:g} rpm). "
@@ -313,14 +317,18 @@ def markdown(table, wall_s):
 def run_validation(out_dir, n_threads=None, out=sys.stdout):
     """Run every statement on the model; write the Markdown and CSV tables; return the table."""
     started = time.perf_counter()
-    folder = output_folder(out_dir)
+    record = provenance(STUDY, {"n_threads": n_threads})
+    folder = StudyFolder(out_dir, STUDY, record)
     table = validation_table(gather_evidence(n_threads))
     wall = time.perf_counter() - started
-    text = markdown(table, wall)
-    (folder / "thesis_validation.md").write_text(text)
-    table.to_csv(folder / "thesis_validation.csv", index=False)
+    text = markdown(table, wall, record)
+    markdown_path = folder.path("thesis_validation.md")
+    markdown_path.write_text(text)
+    # a CSV has no footer: its provenance is in the folder's _study.json
+    csv_path = folder.path("thesis_validation.csv")
+    table.to_csv(csv_path, index=False)
     print(text, file=out)
-    print(f"written: {folder / 'thesis_validation.md'}, {folder / 'thesis_validation.csv'}", file=out)
+    print(f"written: {markdown_path}, {csv_path} (provenance in {folder.root / '_study.json'})", file=out)
     return table
 
 
@@ -333,7 +341,11 @@ def main(argv=None):
     parser.add_argument("--out", required=True, metavar="DIR", help="output folder (created if missing)")
     parser.add_argument("--threads", type=int, metavar="N", help="Numba threads (default: all)")
     args = parser.parse_args(argv)
-    run_validation(args.out, args.threads)
+    try:
+        run_validation(args.out, args.threads)
+    except (ValueError, FileNotFoundError) as err:
+        print(f"thesis_validation: error: {err}", file=sys.stderr)
+        return 2
     return 0
 
 

@@ -1,6 +1,8 @@
 """The studies run end to end on small grids and write readable tables and figures."""
 
 import dataclasses
+import json
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -9,7 +11,9 @@ from matplotlib.image import imread
 
 from studies import common, rollover_envelope, steady_circle_ssf, thesis_validation
 from sweeper import Rollout, simulate
+from sweeper.model.maneuvers import LISTING_PLANS
 from sweeper.model.thesis_vehicle import thesis_defaults
+from sweeper.provenance import read_provenance
 
 SMALL_GRID = ["--cg-heights", "8,14", "--stiffnesses", "10"]
 
@@ -196,3 +200,152 @@ def test_ssf_sliding_sentence_uses_each_rows_adhesion():
     assert "adhesion 0.5 to 0.8, the tires slide" in steady_circle_ssf.explain(_flat_steady_rows([0.5, 0.8]))
     # adhesion 0.4 is below the 0.45 g reached: the friction limit is not what stops the tipping
     assert "slide" not in steady_circle_ssf.explain(_flat_steady_rows(0.4))
+
+
+def test_envelope_outputs_carry_their_provenance(envelope_run):
+    _, out = envelope_run
+    for name in ("envelope.parquet", "probes.parquet", "transitions.parquet"):
+        record = read_provenance(out / name)
+        assert record["made_by"] == "studies.rollover_envelope"
+        assert record["model_variant"] == "thesis" and record["integrator"] == "euler"
+        assert record["dt_s"] == 0.001 and record["overturn_roll_deg"] == 90.0
+        assert record["vehicle_defaults"] == thesis_defaults()
+        assert record["arguments"]["settle_s"] == rollover_envelope.DEFAULT_SETTLE_S
+        assert record["arguments"]["grid"]["cg_height_above_axle_in"] == [8.0, 14.0]
+        assert record["arguments"]["maneuvers"][0]["times_s"][-1] == 8.0  # jturn's 6 s + 2 s settle
+        assert {"package_version", "git_commit", "git_tree_modified", "kernel_sources_digest",
+                "created_utc"} <= set(record)
+        assert set(record["versions"]) >= {"numba", "numpy", "pandas", "pyarrow", "matplotlib"}
+    summary = (out / "summary.md").read_text()
+    head = summary[:summary.index("- configurations")]
+    assert "made by: `studies.rollover_envelope`" in head and "integrator euler, dt 0.001 s" in head
+    assert "numba " in head and "settle_s = 2.0" in head
+    manifest = json.loads((out / "_study.json").read_text())
+    assert manifest["study"] == "studies.rollover_envelope"
+    assert sorted(manifest["files"]) == sorted(str(p.relative_to(out)) for p in out.rglob("*")
+                                               if p.is_file() and p.name != "_study.json")
+
+
+def test_envelope_summary_names_the_settle_phase_guarantee_and_interruptions(envelope_run):
+    _, out = envelope_run
+    summary = (out / "summary.md").read_text()
+    assert "jturn (6 s plan + 2 s settle (throttle held))" in summary
+    assert "settle phase: 2 s, throttle held. In the listing's plans" in summary
+    assert "Guarantee: no window of throttles showing the event wider than the step (0.1 throttle, 50 rpm)" in summary
+    assert "### Non-monotone searches" in summary
+    probes = pd.read_parquet(out / "probes.parquet")
+    jturn = probes[probes["maneuver"] == "jturn"]
+    assert jturn["simulated_time_s"].max() == pytest.approx(8.0, abs=0.002)  # the settle phase ran
+
+
+def test_non_monotone_table_says_what_interrupted_each_end():
+    envelope = pd.DataFrame({"configuration_id": [0, 1], "maneuver": "jturn", "cg_height_above_axle_in": [14.0, 8.0],
+                             "tire_stiffness_lbf_per_in": 40.0, "event": "overturn", "non_monotone": [True, False],
+                             "interrupted_by": ["pitchover", None],
+                             "critical_commanded_axle_speed_rpm": [380.0, 700.0]})
+    transitions = pd.DataFrame({"configuration_id": [0, 0], "event": "overturn", "kind": ["onset", "end"],
+                                "axle_speed_below_rpm": [379.5, 400.0], "axle_speed_above_rpm": [380.5, 450.0],
+                                "status_without_event": ["plan end", "pitchover"]})
+    text = rollover_envelope.non_monotone_text(envelope, transitions)
+    assert "| jturn | 14 | 40 | overturn | 380 | onset 379.5-380.5; end 400.0-450.0 | pitchover |" in text
+    assert "| 8 |" not in text
+
+
+def test_envelope_heatmaps_share_one_colour_scale():
+    envelope = pd.DataFrame({"maneuver": ["a", "b"], "critical_commanded_axle_speed_rpm": [300.0, 600.0]})
+    assert rollover_envelope._rpm_range(envelope) == (300.0, 600.0)
+
+
+def test_detail_runs_are_apart_and_include_the_thesis_speeds(envelope_run):
+    _, out = envelope_run
+    envelope = pd.read_parquet(out / "envelope.parquet")
+    configurations = [common.Configuration(m, {"cg_height_above_axle_in": h, "tire_stiffness_lbf_per_in": k})
+                      for m, h, k in zip(envelope["maneuver"], envelope["cg_height_above_axle_in"],
+                                         envelope["tire_stiffness_lbf_per_in"])][::2]
+    detail = rollover_envelope._detail_runs(envelope, configurations, "lane_change")
+    rpm = sorted(run["throttle"] * 500.0 for run in detail["runs"])
+    assert min(np.diff(rpm)) >= rollover_envelope.DETAIL_MIN_SEPARATION_RPM
+    labels = " ".join(run["label"] for run in detail["runs"])
+    assert "thesis's safe speed: 430.0 rpm" in labels and "thesis's overturn speed: 510.0 rpm" in labels
+
+
+def test_study_refuses_a_folder_with_files_it_did_not_write(tmp_path, capsys):
+    (tmp_path / "part-000000000000-000000000016.parquet").write_bytes(b"a sweep's part")
+    (tmp_path / "_sweep.json").write_text("{}")
+    assert rollover_envelope.main(["--out", str(tmp_path), "--quick"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "holds '_sweep.json' and 1 more, which studies.rollover_envelope did not write" \
+        in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["_sweep.json", "part-000000000000-000000000016.parquet"]
+
+
+def test_study_refuses_another_studys_folder_and_a_file(envelope_run, tmp_path, capsys):
+    _, out = envelope_run
+    assert thesis_validation.main(["--out", str(out)]) == 2
+    assert "holds the outputs of 'studies.rollover_envelope', not 'studies.thesis_validation'" in \
+        capsys.readouterr().err
+    a_file = tmp_path / "results.txt"
+    a_file.write_text("mine")
+    for main in (rollover_envelope.main, thesis_validation.main, steady_circle_ssf.main):
+        assert main(["--out", str(a_file)]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "is a file, not a folder" in err
+        assert main(["--out", str(a_file / "sub")]) == 2
+        assert "cannot create the folder" in capsys.readouterr().err
+    assert a_file.read_text() == "mine"
+
+
+def test_rerun_replaces_its_own_outputs_and_leaves_no_stale_file(tmp_path):
+    first = common.StudyFolder(tmp_path, "studies.x", {"a": 1})
+    first.path("table.parquet").write_text("1")
+    first.path("figures/old_facet.png").write_text("1")
+    again = common.StudyFolder(tmp_path, "studies.x", {"a": 2})
+    assert (tmp_path / "figures" / "old_facet.png").is_file()  # nothing deleted before the first output
+    again.path("table.parquet").write_text("2")
+    assert not (tmp_path / "figures").exists()
+    assert (tmp_path / "table.parquet").read_text() == "2"
+    assert json.loads((tmp_path / "_study.json").read_text()) == {
+        "study": "studies.x", "files": ["table.parquet"], "provenance": {"a": 2}}
+    # a run that stopped half-way: its listed outputs are still its own
+    again.path("figures/half.png")
+    common.StudyFolder(tmp_path, "studies.x", {}).path("table.parquet")
+    assert not (tmp_path / "figures").exists()
+
+
+def test_bad_grid_values_are_one_line_naming_the_option(capsys):
+    for main in (rollover_envelope.main, steady_circle_ssf.main):
+        assert main(["--out", "unused", "--cg-heights", "20:0:2"]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1
+        assert "--cg-heights: 'start:stop:step' needs step > 0 and stop >= start, got '20:0:2'" in err
+        assert "parse_values" not in err
+        assert main(["--out", "unused", "--stiffnesses", "1,x"]) == 2
+        assert "--stiffnesses: expected 'start:stop:step' or a comma list" in capsys.readouterr().err
+    assert rollover_envelope.main(["--out", "unused", "--settle", "-1"]) == 2
+    assert "settle_s must be" in capsys.readouterr().err
+    assert rollover_envelope.main(["--out", "unused", "--events", "liftoff,wheelie"]) == 2
+    assert "events must be" in capsys.readouterr().err
+    assert not Path("unused").exists()
+
+
+def test_thesis_validation_keeps_the_listings_plans():
+    for rollout in thesis_validation.ROLLOUTS.values():
+        plan = rollout.plan
+        assert plan.settle_s == 0
+        if plan.name in LISTING_PLANS:
+            assert plan == LISTING_PLANS[plan.name]
+    for configuration in thesis_validation.SEARCHES.values():
+        assert configuration.plan == LISTING_PLANS[configuration.plan.name]
+
+
+def test_validation_and_ssf_outputs_carry_their_provenance(validation_run, tmp_path):
+    _, out = validation_run
+    manifest = json.loads((out / "_study.json").read_text())
+    assert manifest["provenance"]["made_by"] == "studies.thesis_validation"
+    assert set(manifest["files"]) == {"thesis_validation.md", "thesis_validation.csv"}
+    assert "- made by: `studies.thesis_validation`" in (out / "thesis_validation.md").read_text()
+    steady_circle_ssf.run_study(tmp_path, (4.0,), (40.0,), out=open("/dev/null", "w"))
+    record = read_provenance(tmp_path / "ssf.parquet")
+    assert record["made_by"] == "studies.steady_circle_ssf"
+    assert record["arguments"]["cg_heights_in"] == [4.0]
+    assert "- made by: `studies.steady_circle_ssf`" in (tmp_path / "ssf_summary.md").read_text()

@@ -35,22 +35,41 @@ def _search_limit_rpm(envelope):
     return float(envelope["search_limit_axle_speed_rpm"].max())
 
 
+REFERENCE_STYLE = dict(marker="*", ms=15, mfc="none", mec="deepskyblue", mew=1.8, ls="none", zorder=6)
+SAFE_STYLE = dict(marker="^", ms=8, mfc="white", mec="forestgreen", mew=2.0, ls="none", zorder=6)
+OVERTURNED_STYLE = dict(marker="X", ms=9, mfc="crimson", mec="black", mew=0.6, ls="none", zorder=6)
+
+
+def _title(model, maneuver, duration, facet):
+    parts = [f"{model} model" if model else "", maneuver, f"({duration})" if duration else "", facet]
+    return " ".join(part for part in parts if part)
+
+
 def critical_speed_vs_parameter(envelope, path, x="cg_height_above_axle_in",
                                 line="tire_stiffness_lbf_per_in", x_label="CG height above axle [in]",
-                                line_label="k = {:g} lbf/in"):
+                                line_label="k = {:g} lbf/in", reference=None, statements=None,
+                                durations=None, model="", facet=""):
     """Critical commanded axle speed (rpm) against ``x``, one line per value of ``line``.
 
     One panel per (event, maneuver): rows are the events, columns the maneuvers.
     Configurations without the event in the searched range leave a gap; hollow
     markers flag non-monotone searches (the first transition is drawn).
+
+    ``reference``: {x, line, label} of a configuration to mark (a star on its point),
+    e.g. the thesis vehicle. ``statements``: {maneuver: {"safe_rpm", "overturned_rpm"}},
+    stated axle speeds drawn at the reference's ``x``. ``durations``: {maneuver: text}
+    for the panel titles; ``model`` and ``facet`` go into the figure's title.
     """
     maneuvers = list(dict.fromkeys(envelope["maneuver"]))
     events = list(dict.fromkeys(envelope["event"]))
     line_values = sorted(envelope[line].unique())
     colors = colormaps["viridis"](np.linspace(0.0, 0.9, len(line_values)))
-    fig = Figure(figsize=(4.2 * len(maneuvers), 3.4 * len(events) + 0.6), layout="constrained")
+    durations = durations or {}
+    statements = statements or {}
+    fig = Figure(figsize=(4.4 * len(maneuvers), 3.4 * len(events) + 1.4), layout="constrained")
     axes = fig.subplots(len(events), len(maneuvers), squeeze=False, sharex=True, sharey=True)
     limit = _search_limit_rpm(envelope)
+    marked = set()
     for row, event in enumerate(events):
         for col, maneuver in enumerate(maneuvers):
             ax = axes[row, col]
@@ -63,6 +82,17 @@ def critical_speed_vs_parameter(envelope, path, x="cg_height_above_axle_in",
                 odd = sub["non_monotone"].to_numpy(bool) & np.isfinite(rpm)
                 if odd.any():
                     ax.plot(xs[odd], rpm[odd], "o", mfc="white", mec="crimson", ms=7, mew=1.4)
+            if reference is not None:
+                at = part[(part[x] == reference["x"]) & (part[line] == reference["line"])]
+                rpm = _floats(at[RPM_COLUMN])
+                if rpm.size and np.isfinite(rpm[0]):
+                    ax.plot([reference["x"]], [rpm[0]], **REFERENCE_STYLE)
+                    marked.add("reference")
+                stated = statements.get(maneuver)
+                if stated:
+                    ax.plot([reference["x"]], [stated["safe_rpm"]], **SAFE_STYLE)
+                    ax.plot([reference["x"]], [stated["overturned_rpm"]], **OVERTURNED_STYLE)
+                    marked.add("statements")
             ax.axhline(limit, color="0.5", ls=":", lw=1)
             ax.set_title(f"{maneuver}: {EVENT_TITLES.get(event, event)}", fontsize=10)
             ax.grid(alpha=0.3)
@@ -75,28 +105,49 @@ def critical_speed_vs_parameter(envelope, path, x="cg_height_above_axle_in",
     labels.append("non-monotone in throttle")
     handles.append(axes[0, 0].plot([], [], ":", color="0.5")[0])
     labels.append(f"search limit {limit:.0f} rpm (gap: no event below it)")
-    fig.legend(handles, labels, loc="outside lower center", ncol=min(len(labels), 5), fontsize=8)
+    if "reference" in marked:
+        handles.append(axes[0, 0].plot([], [], **REFERENCE_STYLE)[0])
+        labels.append(reference["label"])
+    if "statements" in marked:
+        handles.append(axes[0, 0].plot([], [], **SAFE_STYLE)[0])
+        labels.append("thesis (listing's plan): safe, no lift-off, at this speed")
+        handles.append(axes[0, 0].plot([], [], **OVERTURNED_STYLE)[0])
+        labels.append("thesis (listing's plan): overturned at this speed")
+    fig.legend(handles, labels, loc="outside lower center", ncol=min(len(labels), 4), fontsize=8)
+    plans = "; ".join(f"{m}: {durations[m]}" for m in maneuvers if m in durations)
+    fig.suptitle(_title(model, "critical commanded axle speed", "", facet)
+                 + (f"\n{plans}" if plans else ""), fontsize=10)
     return _save(fig, path)
+
+
+UNSAFE_CMAP = "YlOrRd_r"
+"""Heatmap colours: dark red at the lowest critical speed (the least safe), pale yellow at the highest."""
 
 
 def critical_speed_heatmap(envelope, maneuver, path, x="cg_height_above_axle_in",
                            y="tire_stiffness_lbf_per_in", x_label="CG height above axle [in]",
-                           y_label="tire stiffness [lbf/in]"):
+                           y_label="tire stiffness [lbf/in]\n(categorical: the values swept, not to scale)",
+                           rpm_range=None, reference=None, statements=None, duration="", model="", facet=""):
     """Heatmap of the critical commanded axle speed (rpm) over ``x`` and ``y``, one panel per event.
 
     Grey hatched cells: no event in the searched throttle range. Cell text: rpm,
-    with "*" for a non-monotone search.
+    with "*" for a non-monotone search. ``rpm_range`` (low, high) fixes the colour
+    scale (give every maneuver's heatmap the same one); default: this maneuver's.
+    ``reference``: {x, y, label} of a cell to outline (the thesis vehicle).
+    ``statements``: {"safe_rpm", "overturned_rpm"} drawn on the colour bar.
     """
     part = envelope[envelope["maneuver"] == maneuver]
     events = list(dict.fromkeys(part["event"]))
     xs = sorted(part[x].unique())
     ys = sorted(part[y].unique())
-    rpm_all = _floats(part[RPM_COLUMN])
-    vmin, vmax = (np.nanmin(rpm_all), np.nanmax(rpm_all)) if np.isfinite(rpm_all).any() else (0, 1)
-    fig = Figure(figsize=(max(0.62 * len(xs), 3.6) * len(events) + 1.6, max(0.6 * len(ys), 2.4) + 1.6),
+    if rpm_range is None:
+        rpm_all = _floats(part[RPM_COLUMN])
+        rpm_range = (np.nanmin(rpm_all), np.nanmax(rpm_all)) if np.isfinite(rpm_all).any() else (0, 1)
+    vmin, vmax = rpm_range
+    fig = Figure(figsize=(max(0.62 * len(xs), 3.6) * len(events) + 2.4, max(0.6 * len(ys), 2.4) + 2.2),
                  layout="constrained")
     axes = fig.subplots(1, len(events), squeeze=False)[0]
-    cmap = colormaps["magma_r"].with_extremes(bad="0.85")
+    cmap = colormaps[UNSAFE_CMAP].with_extremes(bad="0.85")
     image = None
     for ax, event in zip(axes, events):
         grid = np.full((len(ys), len(xs)), np.nan)
@@ -113,17 +164,39 @@ def critical_speed_heatmap(envelope, maneuver, path, x="cg_height_above_axle_in"
                 if np.isfinite(grid[i, j]):
                     shade = (grid[i, j] - vmin) / max(vmax - vmin, 1e-9)
                     ax.text(j, i, f"{grid[i, j]:.0f}{'*' if odd[i, j] else ''}", ha="center",
-                            va="center", fontsize=6.5, color="white" if shade > 0.55 else "black")
+                            va="center", fontsize=6.5, color="white" if shade < 0.4 else "black")
                 else:
                     ax.add_patch(_hatched_cell(j, i))
+        if reference is not None and reference["x"] in xs and reference["y"] in ys:
+            from matplotlib.patches import Rectangle
+            ax.add_patch(Rectangle((xs.index(reference["x"]) - 0.5, ys.index(reference["y"]) - 0.5), 1, 1,
+                                   facecolor="none", edgecolor="deepskyblue", lw=2.4, zorder=5))
         ax.set_xticks(range(len(xs)), [f"{v:g}" for v in xs], fontsize=8)
         ax.set_yticks(range(len(ys)), [f"{v:g}" for v in ys], fontsize=8)
         ax.set_xlabel(x_label)
-        ax.set_ylabel(y_label)
-        ax.set_title(f"{maneuver}: {EVENT_TITLES.get(event, event)}", fontsize=10)
-    fig.colorbar(image, ax=list(axes), label="critical axle speed [rpm]", shrink=0.9)
-    fig.suptitle(f"{maneuver}: commanded axle speed at the threshold (hatched: no event up to "
-                 f"{_search_limit_rpm(part):.0f} rpm; *: non-monotone in throttle)", fontsize=9)
+        ax.set_ylabel(y_label, fontsize=9)
+        ax.set_title(EVENT_TITLES.get(event, event), fontsize=10)
+    bar = fig.colorbar(image, ax=list(axes), shrink=0.95, extend="neither")
+    bar.set_label("critical commanded axle speed [rpm]\nlow end (dark red): unsafe, the event comes at a "
+                  "lower speed", fontsize=8)
+    bar.ax.text(0.5, -0.02, "unsafe", transform=bar.ax.transAxes, ha="center", va="top", fontsize=8,
+                color="darkred", weight="bold")
+    bar.ax.text(0.5, 1.02, "safer", transform=bar.ax.transAxes, ha="center", va="bottom", fontsize=8)
+    notes = [f"hatched: no event up to {_search_limit_rpm(part):.0f} rpm; *: non-monotone in throttle"]
+    if reference is not None:
+        notes.append(f"outlined: {reference['label']}")
+    if statements:
+        for key, color, text in (("safe_rpm", "forestgreen", "thesis safe"),
+                                 ("overturned_rpm", "crimson", "thesis overturned")):
+            rpm = statements[key]
+            if vmin <= rpm <= vmax:
+                bar.ax.axhline(rpm, color=color, lw=2.2)
+                bar.ax.text(-0.15, rpm, f"{text} {rpm:.0f}", transform=bar.ax.get_yaxis_transform(),
+                            ha="right", va="center", fontsize=7, color=color, weight="bold")
+        notes.append(f"thesis (CG 10 in, k = 10): safe at {statements['safe_rpm']:.0f} rpm, overturned at "
+                     f"{statements['overturned_rpm']:.0f} rpm (lines on the colour bar)")
+    fig.suptitle(_title(model, maneuver, duration, facet) + ": commanded axle speed at the threshold\n"
+                 + "; ".join(notes), fontsize=9)
     return _save(fig, path)
 
 
@@ -144,7 +217,7 @@ def _label(history, label):
 
 def path_plot(histories, labels, path, title=""):
     """Path of G, Global Y [in] across and Global X [in] up, as the thesis's Figs 5.12 and 5.15."""
-    fig = Figure(figsize=(5.6, 6.4), layout="constrained")
+    fig = Figure(figsize=(6.4, 7.6), layout="constrained")
     ax = fig.subplots()
     for history, label, color, style in zip(histories, labels, RUN_COLORS, RUN_STYLES):
         ax.plot(history["y_in"], history["x_in"], color=color, label=_label(history, label), **style)
@@ -159,8 +232,10 @@ def path_plot(histories, labels, path, title=""):
     ax.set_ylabel("Global X [inch]")
     ax.set_aspect("equal", adjustable="datalim")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, loc="best")
-    ax.set_title(title or "Path traced by the vehicle's mass center", fontsize=10)
+    fig.legend(*ax.get_legend_handles_labels(), loc="outside lower center", ncol=2, fontsize=8)
+    ax.set_title("Path traced by the vehicle's mass center", fontsize=10)
+    if title:
+        fig.suptitle(title, fontsize=10)
     return _save(fig, path)
 
 
@@ -183,9 +258,9 @@ def throttle_and_wheel_speeds(histories, labels, path, title=""):
         ax.set_xlabel("time [s]")
     for ax in axes.flat:
         ax.grid(alpha=0.3)
-    axes[0, 0].legend(fontsize=8)
+    fig.legend(*axes[0, 0].get_legend_handles_labels(), loc="outside lower center", ncol=2, fontsize=8)
     if title:
-        fig.suptitle(title, fontsize=11)
+        fig.suptitle(title, fontsize=10)
     return _save(fig, path)
 
 
@@ -225,7 +300,7 @@ def tire_normal_forces(histories, labels, path, title=""):
     names.append("tire leaves the ground (shaded: off the ground)")
     fig.legend(handles, names, loc="outside lower center", ncol=2, fontsize=8)
     if title:
-        fig.suptitle(title, fontsize=11)
+        fig.suptitle(title, fontsize=10)
     return _save(fig, path)
 
 
