@@ -3,7 +3,7 @@
 import argparse
 import sys
 
-from . import info, run, simulate
+from . import info, run, simulate, version
 
 COMMANDS = [simulate, run, info]
 """Sub-commands: each module has ``add_parser`` and ``main``."""
@@ -14,6 +14,7 @@ def build_parser():
         prog="sweeper",
         description="Rollover-onset sweeps of the thesis's six-wheel skid-steer vehicle "
                     "(units: inch, lbm, lbf, second).")
+    version.add_option(parser)
     subparsers = parser.add_subparsers(title="commands", metavar="COMMAND")
     for command in COMMANDS:
         command.add_parser(subparsers)
