@@ -107,6 +107,36 @@ def _commit(W, dt_s, refused):
         W[CONTROL.active * LANES + l] = 0.0 if stop else was_active
 
 
+@njit(inline="always", **FAST)
+def _events_of_final_states(W, dt_s, model, segment, vehicles, plan_times_s, plan_left,
+                            plan_right, plan_rows, peak):
+    """Record the events of the state each stopping lane ends in (its last step's result),
+    so no state a rollout produced goes unchecked: an overturn on the last step counts.
+
+    Runs only in the steps where some lane stops. The derivative is evaluated at every
+    lane's new state; for lanes still running that is the state their next step starts
+    from, and recording it twice changes nothing. A diverged lane's last finite state was
+    checked already.
+    """
+    finishing = False
+    for l in range(LANES):
+        finishing |= ((W[CONTROL.active * LANES + l] == 0.0) & (vehicles[l] >= 0)
+                      & (W[CONTROL.diverged * LANES + l] == 0.0))
+    if not finishing:
+        return
+    for l in range(LANES):
+        stopping = ((W[CONTROL.active * LANES + l] == 0.0) & (vehicles[l] >= 0)
+                    & (W[CONTROL.diverged * LANES + l] == 0.0))
+        W[CONTROL.finishing * LANES + l] = 1.0 if stopping else 0.0
+        W[CONTROL.active * LANES + l] = 1.0 if stopping else W[CONTROL.active * LANES + l]
+    advance_segments(W, segment, vehicles, plan_times_s, plan_left, plan_right, plan_rows, peak)
+    derivative(W, model)
+    record_events(W, dt_s)
+    for l in range(LANES):
+        W[CONTROL.active * LANES + l] = 0.0 if W[CONTROL.finishing * LANES + l] != 0.0 else W[
+            CONTROL.active * LANES + l]
+
+
 @njit(**EXACT)
 def _finish_lane(W, l, out_row, n_states):
     """Copy lane l's summary and final state into out_row (the variant's result_names)."""
@@ -168,6 +198,8 @@ def _run_chunk(model, integrator, first, stop, stride, params, plan_times_s, pla
         integrator_step(W, W_bits, dt_s, model, integrator, refused, segment, vehicles,
                         plan_times_s, plan_left, plan_right, plan_rows, peak)
         _commit(W, dt_s, refused)
+        _events_of_final_states(W, dt_s, model, segment, vehicles, plan_times_s, plan_left,
+                                plan_right, plan_rows, peak)
         running = False
         for l in range(LANES):
             if W[CONTROL.active * LANES + l] == 0.0 and vehicles[l] >= 0:
