@@ -50,7 +50,6 @@ from sweeper.analysis.plots import (
     tire_normal_forces,
 )
 from sweeper.analysis.search import (
-    DEFAULT_COARSE_STEP,
     DEFAULT_EVENTS,
     DEFAULT_THROTTLE_RANGE,
     DEFAULT_TOLERANCE,
@@ -91,6 +90,11 @@ QUICK_STIFFNESSES_LBF_PER_IN = (10.0, 30.0)
 DETAIL_EVERY = 5  # trajectory rows every 5 ms: smooth curves, small files
 DETAIL_MIN_SEPARATION_RPM = 5.0
 """Detail runs closer than this in commanded axle speed are not both drawn: their curves coincide."""
+
+DEFAULT_COARSE_STEP = 0.02
+"""The envelope's coarse scan step, throttle (10 rpm): on the default grid, steps of 0.1 and 0.05
+report 10 overturn thresholds up to 56 rpm off those of a 0.01 scan (narrow overturn windows
+stepped over), 0.02 none, at twice the search time of 0.1 (the table in docs/sweep_spec.md)."""
 
 DEFAULT_SETTLE_S = 2.0
 DEFAULT_SETTLE_THROTTLE = "hold"
@@ -401,7 +405,7 @@ def build_parser():
                     "a tire lifts off and at which the vehicle overturns, to +-0.001 throttle. Writes "
                     "envelope.parquet, probes.parquet, "
                     "figures/*.png and summary.md into --out. The default grid (3 maneuvers x 11 CG heights x 7 "
-                    "stiffnesses = 231 configurations, about 5300 early-exiting rollouts) takes 10-20 s on "
+                    "stiffnesses = 231 configurations, about 16,600 early-exiting rollouts) takes about 10 s on "
                     "2 cores with the kernels compiled. Units: inch, lbm, lbf, second.",
         epilog="examples:\n"
                "  python -m studies.rollover_envelope --out results/envelope\n"
@@ -431,7 +435,8 @@ def build_parser():
     parser.add_argument("--throttle-range", nargs=2, type=float, default=DEFAULT_THROTTLE_RANGE,
                         metavar=("LOW", "HIGH"), help="peak throttles searched (default: 0.2 1.5)")
     parser.add_argument("--coarse-step", type=float, default=DEFAULT_COARSE_STEP, metavar="X",
-                        help="spacing of the coarse scan (default: 0.1)")
+                        help=f"spacing of the coarse scan: no event window wider than it is missed below "
+                             f"a reported threshold (default: {DEFAULT_COARSE_STEP:g})")
     parser.add_argument("--tolerance", type=float, default=DEFAULT_TOLERANCE, metavar="X",
                         help="half-width of the final bracket in throttle (default: 0.001, i.e. "
                              "0.5 rpm of commanded axle speed with the thesis's 500 rpm motor)")

@@ -44,8 +44,9 @@ def test_envelope_study_writes_readable_parquet(envelope_run):
     assert envelope.loc[envelope["outcome"] != "found", "critical_throttle"].isna().all()
     no_event = envelope[envelope["outcome"] == "no_event"]
     assert no_event[["critical_throttle_low", "critical_throttle_high"]].isna().all().all()
-    # the coarse scan (14 throttles per configuration) then one probe per open search a round
-    assert int((probes["round"] == 0).sum()) == 6 * 14
+    # the coarse scan (66 throttles per configuration at the study's 0.02) then one probe per open search a round
+    assert rollover_envelope.DEFAULT_COARSE_STEP == 0.02
+    assert int((probes["round"] == 0).sum()) == 6 * 66
     assert set(probes["exit_at"]) <= {"liftoff", "overturn"}
     assert {"peak_throttle", "status", "first_liftoff_time_s", "liftoff_seen"} <= set(probes.columns)
 
@@ -231,7 +232,7 @@ def test_envelope_summary_names_the_settle_phase_guarantee_and_interruptions(env
     summary = (out / "summary.md").read_text()
     assert "jturn (6 s plan + 2 s settle (throttle held))" in summary
     assert "settle phase: 2 s, throttle held. In the listing's plans" in summary
-    assert "Guarantee: no window of throttles showing the event wider than the step (0.1 throttle, 50 rpm)" in summary
+    assert "Guarantee: no window of throttles showing the event wider than the step (0.02 throttle, 10 rpm)" in summary
     assert "### Non-monotone searches" in summary
     probes = pd.read_parquet(out / "probes.parquet")
     jturn = probes[probes["maneuver"] == "jturn"]
@@ -349,3 +350,15 @@ def test_validation_and_ssf_outputs_carry_their_provenance(validation_run, tmp_p
     assert record["made_by"] == "studies.steady_circle_ssf"
     assert record["arguments"]["cg_heights_in"] == [4.0]
     assert "- made by: `studies.steady_circle_ssf`" in (tmp_path / "ssf_summary.md").read_text()
+
+
+def test_detail_runs_leave_out_a_run_too_close_to_another():
+    # lift-off just above the thesis's safe 430 rpm: that run would lie on top of the 430 rpm one
+    envelope = pd.DataFrame({
+        "configuration_id": [0, 0], "maneuver": "lane_change", "event": ["liftoff", "overturn"],
+        "outcome": "found", "cg_height_above_axle_in": 10.0, "tire_stiffness_lbf_per_in": 10.0,
+        "critical_throttle": [0.862, 0.95], "critical_throttle_low": [0.861, 0.949],
+        "critical_throttle_high": [0.863, 0.951], "critical_commanded_axle_speed_rpm": [431.0, 475.0]})
+    detail = rollover_envelope._detail_runs(envelope, [common.Configuration("lane_change")], "lane_change")
+    labels = [run["label"].split(":")[0] for run in detail["runs"]]
+    assert labels == ["thesis's safe speed", "just above overturn", "thesis's overturn speed"]
