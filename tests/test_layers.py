@@ -4,7 +4,7 @@ import ast
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[1] / "sweeper"
-LAYERS = {"model": 0, "run": 1, "sweeps": 2, "analysis": 2, "cli": 3}
+LAYERS = {"model": 0, "run": 1, "sweeps": 2, "analysis": 2, "uncertainty": 2.5, "cli": 3}
 """Rank of each subpackage; the modules directly in sweeper/ (the public facade) rank above all."""
 
 

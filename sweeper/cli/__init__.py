@@ -3,9 +3,9 @@
 import argparse
 import sys
 
-from . import info, run, simulate, version
+from . import info, run, simulate, uncertainty, version
 
-COMMANDS = [simulate, run, info]
+COMMANDS = [simulate, run, info, uncertainty]
 """Sub-commands: each module has ``add_parser`` and ``main``."""
 
 
