@@ -38,7 +38,7 @@ def copy(complete, tmp_path):
 
 def test_folder_is_a_parquet_dataset_pandas_reads(complete):
     folder, table = complete
-    assert sorted(p.name for p in folder.iterdir()) == [".lock", "_sweep.json", *PARTS]
+    assert sorted(p.name for p in folder.iterdir()) == [".lock", "_parts.sha256", "_sweep.json", *PARTS]
     assert_bit_identical(pd.read_parquet(folder), table)
     assert list(table.columns) == list(RESULT_COLUMNS)
     assert table["rollout_id"].tolist() == list(range(36))
@@ -72,6 +72,43 @@ def test_truncated_part_is_detected_and_only_it_is_redone(copy, complete):
     assert report.damaged_parts == (PARTS[1],)
     assert (report.n_reused, report.n_computed) == (20, 16)
     assert (copy / PARTS[0]).stat().st_ino == untouched
+    assert_bit_identical(load_results(copy)[0], complete[1])
+
+
+def flip_bytes(path, n=8):
+    """Invert ``n`` bytes in the middle of a Parquet file's column data (its footer intact)."""
+    data = bytearray(path.read_bytes())
+    footer_start = len(data) - 8 - int.from_bytes(data[-8:-4], "little")
+    at = footer_start // 2
+    data[at:at + n] = bytes(b ^ 0xFF for b in data[at:at + n])
+    path.write_bytes(bytes(data))
+
+
+def test_corrupted_bytes_inside_a_part_are_found_refused_and_redone(copy, complete, capsys):
+    flip_bytes(copy / PARTS[0])
+    assert pq.ParquetFile(copy / PARTS[0]).metadata.num_rows == 16, "the footer still reads"
+    assert cli_main(["info", str(copy)]) == 0
+    text = capsys.readouterr().out
+    assert "2 complete, 1 damaged" in text and f"damaged: {PARTS[0]}: its bytes differ from the SHA-256" in text
+    with pytest.raises(SweepFolderError, match=rf"{PARTS[0]}: its bytes differ from the SHA-256 .* run the same"):
+        load_results(copy)
+    untouched = (copy / PARTS[1]).stat().st_ino
+    report = run_sweep(small_spec(), copy, n_jobs=1)
+    assert report.damaged_parts == (PARTS[0],) and (report.n_reused, report.n_computed) == (20, 16)
+    assert (copy / PARTS[1]).stat().st_ino == untouched
+    assert_bit_identical(load_results(copy)[0], complete[1])
+    assert scan_folder(copy).damaged == []
+
+
+def test_a_part_without_a_recorded_checksum_is_redone(copy, complete):
+    checksums = copy / "_parts.sha256"
+    lines = checksums.read_text().splitlines()
+    assert len(lines) == 3 and all(line.endswith(name) for line, name in zip(lines, PARTS))
+    # the checksum file cut short, mid-line
+    checksums.write_text("\n".join(lines[:2]) + "\n" + lines[2][:20])
+    assert [p.path.name for p in scan_folder(copy).damaged] == [PARTS[2]]
+    assert run_sweep(small_spec(), copy, n_jobs=1).damaged_parts == (PARTS[2],)
+    assert len(checksums.read_text().splitlines()) == 3
     assert_bit_identical(load_results(copy)[0], complete[1])
 
 

@@ -59,9 +59,11 @@ def main(args):
         spec = dataclasses.replace(spec, chunk_size=args.chunk_size)
         check_settings(spec)
     show = progress_enabled(False if args.quiet else None)
+    args.on_interrupt = f"; completed chunks are in {args.out}; run the same command again to resume"
     try:
         report = run_sweep(spec, args.out, n_jobs=args.jobs, backend=args.backend,
-                           scheduler=args.scheduler, progress=show, overwrite=args.overwrite)
+                           scheduler=args.scheduler, progress=show, overwrite=args.overwrite,
+                           notify=None if args.quiet else _note)
     except (ChunkFailed, WorkerDied) as err:
         print(f"sweeper: error: {err}", file=sys.stderr)
         return 1
@@ -75,3 +77,7 @@ def main(args):
               f"{report.n_computed} computed in {report.compute_s:.1f} s, "
               f"{report.rollouts_per_s:,.0f} rollouts/s, {report.workers})", file=sys.stderr)
     return 0
+
+
+def _note(text):
+    print(f"sweeper: {text}", file=sys.stderr)

@@ -1,7 +1,9 @@
 """``sweeper simulate``: one rollout, its summary printed, its trajectory optionally saved."""
 
 import argparse
+import os
 import sys
+from pathlib import Path
 
 from kernels.integrators import INTEGRATORS
 from kernels.layout import EXIT_MODES
@@ -12,6 +14,7 @@ from ..model.rollout import Rollout
 from ..model.thesis_vehicle import THESIS_DT_S
 from ..model.vehicle import parameter_names
 from ..run.simulation import DEFAULT_OVERTURN_ROLL_DEG, simulate, trajectory
+from ..sweeps.spec import check_peak_throttle
 from .common import parse_overrides
 
 HELP = "simulate one rollout of the thesis vehicle and print its lift-off summary"
@@ -56,18 +59,45 @@ def add_parser(subparsers):
 
 
 def main(args):
+    check_peak_throttle(args.peak_throttle, "--peak-throttle")
     rollout = Rollout(args.maneuver, args.peak_throttle, parse_overrides(args.set), args.exit_at,
                       model=args.model, integrator=args.integrator)
     if args.trajectory:
+        target = trajectory_target(args.trajectory)
         frame = trajectory(rollout, args.dt, args.every, args.overturn_roll_deg)
         summary = frame.attrs["summary"]
-        frame.to_parquet(args.trajectory, index=False)
+        write_atomically(target, lambda path: frame.to_parquet(path, index=False))
     else:
         summary = simulate(rollout, args.dt, args.overturn_roll_deg).iloc[0].to_dict()
     print_summary(summary)
     if args.trajectory:
         print(f"trajectory: {args.trajectory} ({len(frame)} rows)")
     return 0
+
+
+def trajectory_target(name):
+    """The path ``--trajectory`` names, checked before anything runs: a file in an existing folder."""
+    target = Path(name)
+    if target.is_dir():
+        raise ValueError(f"--trajectory {name}: is a folder; give a file name, e.g. {target / 'trajectory.parquet'}")
+    folder = target.parent
+    if not folder.is_dir():
+        what = "is not a folder" if folder.exists() else "does not exist"
+        raise ValueError(f"--trajectory {name}: the folder {folder} {what}; create it first or choose another")
+    return target
+
+
+def write_atomically(target, write):
+    """Call ``write(path)`` on a hidden temporary file next to ``target``, then rename it to
+    ``target``: an interrupted or failed write leaves no half-written file."""
+    temporary = target.with_name(f".{target.name}.tmp-{os.getpid()}")
+    try:
+        write(temporary)
+        os.replace(temporary, target)
+    except OSError as err:
+        raise ValueError(f"cannot write {target}: {err.strerror or err}") from None
+    finally:
+        temporary.unlink(missing_ok=True)
 
 
 def print_summary(summary, out=None):

@@ -7,6 +7,7 @@ parent touches the output folder: workers need no shared disk, and a worker left
 behind by a killed parent can never write there.
 """
 
+import hashlib
 from dataclasses import dataclass
 
 import numpy as np
@@ -44,11 +45,13 @@ class ChunkTask:
 
 @dataclass
 class ChunkResult:
-    """A computed chunk: rollouts ``first .. stop - 1`` as the bytes of a Parquet part."""
+    """A computed chunk: rollouts ``first .. stop - 1`` as the bytes of a Parquet part and
+    their SHA-256 (hex), recorded with the part to find corruption on disk later."""
 
     first: int
     stop: int
     parquet: bytes
+    sha256: str
 
 
 def compute_chunk(task):
@@ -64,6 +67,7 @@ def compute_chunk(task):
         raw = run_packed(task.packed, task.dt_s, task.overturn_roll_deg, n_threads=task.n_threads)
         table = results_table(task.first, task.packed, task.maneuver_code, task.maneuver_names,
                               raw, task.dt_s)
-        return ChunkResult(task.first, task.stop, encode_part(table, task.metadata_json))
+        parquet = encode_part(table, task.metadata_json)
+        return ChunkResult(task.first, task.stop, parquet, hashlib.sha256(parquet).hexdigest())
     except Exception as err:
         raise ChunkFailed(f"chunk of {task.label} failed: {type(err).__name__}: {err}") from err

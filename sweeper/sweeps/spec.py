@@ -11,6 +11,7 @@ defines, not the text that defines them).
 import hashlib
 import math
 import tomllib
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -34,6 +35,43 @@ SETTINGS_KEYS = ("name", "description", "model", "integrator", "dt_s", "overturn
 PLAN_KEYS = ("name", "times_s", "left", "right", "description")
 ROLLOUTS_KEYS = ("csv", "rows")
 TOP_LEVEL_KEYS = ("sweep", "plans", "grid", "rollouts")
+
+PEAK_THROTTLE_WARN_ABOVE = 2.0
+"""A peak throttle above this is run, with an InputWarning.
+
+The throttle scales the motor's voltage (torque T_max (throttle - omega / omega_max)),
+so 2 is twice the rated voltage and a no-load axle speed of twice
+``motor_no_load_speed_rpm``. The thesis drives 0.83-1.06 (415-530 rpm), the
+critical-throttle search stops at 1.5; a value past 2 is more likely a typo (50 for
+0.50) or rpm given as throttle than a motor the linear model describes.
+"""
+
+
+class InputWarning(UserWarning):
+    """An input that is valid but probably not meant (the CLI prints it as one line)."""
+
+
+def check_peak_throttle(values, where):
+    """Refuse negative peak throttles and warn about those above PEAK_THROTTLE_WARN_ABOVE.
+
+    ``values`` is a number or an array; ``where(i)`` (or the string ``where``) names
+    entry ``i`` in a message. A negative peak would run the plan backwards: sweeps
+    offer no reverse driving, so it is taken for a mistake.
+    """
+    label = where if callable(where) else (lambda i: where)
+    values = np.atleast_1d(np.asarray(values, dtype=np.float64))
+    negative = np.flatnonzero(values < 0)
+    if negative.size:
+        i = int(negative[0])
+        raise ValueError(f"{label(i)}: peak_throttle must be >= 0 (reverse driving is not offered), "
+                         f"got {values[i]:g}")
+    high = np.flatnonzero(values > PEAK_THROTTLE_WARN_ABOVE)
+    if high.size:
+        i = int(high[np.argmax(values[high])])
+        more = f" (and {high.size - 1} more above it)" if high.size > 1 else ""
+        warnings.warn(f"{label(i)}: peak_throttle {values[i]:g}{more} is above {PEAK_THROTTLE_WARN_ABOVE:g}, "
+                      f"over twice the motor's rated voltage (the thesis drives 0.83-1.06); "
+                      f"running it anyway", InputWarning, stacklevel=3)
 
 
 @dataclass(frozen=True)

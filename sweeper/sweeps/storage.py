@@ -3,6 +3,7 @@
 Layout of ``DIR``::
 
     _sweep.json                          metadata of the sweep (a copy of every part's)
+    _parts.sha256                        SHA-256 of each part file, as written (sha256sum format)
     part-000000000000-000000004096.parquet   rollouts 0..4095, complete
     part-000000004096-000000008192.parquet   ...
     .lock                                held (flock) by the process writing the folder
@@ -10,13 +11,21 @@ Layout of ``DIR``::
 A part is written to a hidden temporary name, flushed to disk, then renamed, so a
 visible part is always complete; readers (``pandas.read_parquet(DIR)`` included) skip
 names starting with "." or "_". Each part's schema metadata holds the sweep's metadata
-as JSON under the key ``rollover_sweeper``. A part counts as done only if its footer
-reads, its row count and rollout ids match its name, its columns are the results
-schema, and it belongs to the same spec (hash) and kernel sources; anything else is
-deleted and recomputed on resume.
+as JSON under the key ``rollover_sweeper``. A part counts as done only if its bytes
+have the SHA-256 recorded when it was written (so a flipped byte anywhere in it is
+found), its footer reads, its row count and rollout ids match its name, its columns
+are the results schema, and it belongs to the same spec (hash) and kernel sources;
+anything else is deleted and recomputed on resume.
+
+The checksum file is append-only while a sweep runs: one line per part, written and
+flushed before the part is renamed into place, so a visible part always has its
+checksum (a crash in between leaves a line for a part that is not there, which is
+ignored). The last line of a name counts. Opening the folder for writing rewrites the
+file with the lines of the parts found good.
 """
 
 import fcntl
+import hashlib
 import json
 import os
 import re
@@ -36,9 +45,14 @@ from .results import METADATA_KEY, RESULT_COLUMNS, RESULT_SCHEMA, results_frame
 
 FORMAT = "rollover-sweeper-results/1"
 MANIFEST = "_sweep.json"
+CHECKSUMS = "_parts.sha256"
 LOCK = ".lock"
+_OWN_FILES = (MANIFEST, CHECKSUMS, LOCK)
 _PART = re.compile(r"^part-(\d{12})-(\d{12})\.parquet$")
-_TEMP = re.compile(r"^\.(part-\d{12}-\d{12}\.parquet|_sweep\.json)\.tmp-\d+$")
+_TEMP = re.compile(r"^\.(part-\d{12}-\d{12}\.parquet|_sweep\.json|_parts\.sha256)\.tmp-\d+$")
+_CHECKSUM_LINE = re.compile(r"^([0-9a-f]{64})  (part-\d{12}-\d{12}\.parquet)$")
+NO_CHECKSUM = "no SHA-256 recorded for it (_parts.sha256 lost or cut short, or an older version wrote it)"
+BAD_CHECKSUM = "its bytes differ from the SHA-256 recorded when it was written (the file is corrupted)"
 
 
 class SweepFolderError(ValueError):
@@ -125,6 +139,7 @@ class Part:
     first: int
     stop: int
     problem: str = None
+    sha256: str = None  # as recorded when the part was written
 
     @property
     def n_rows(self):
@@ -150,8 +165,44 @@ class FolderScan:
         return [(part.first, part.stop) for part in self.parts]
 
 
-def check_part(path, first, stop, spec_hash, kernel_digest):
-    """None if the part at ``path`` is complete and belongs to the sweep; else the problem."""
+def file_sha256(path):
+    """Hex SHA-256 of a file's bytes."""
+    digest = hashlib.sha256()
+    with open(path, "rb") as handle:
+        for block in iter(lambda: handle.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+def read_checksums(path):
+    """{part name: hex SHA-256} from a folder's checksum file (the last entry of a name wins).
+
+    Lines that do not parse (the tail of a write cut short) are skipped: their part
+    then has no checksum and is redone.
+    """
+    try:
+        text = (Path(path) / CHECKSUMS).read_text(errors="replace")
+    except FileNotFoundError:
+        return {}
+    except OSError as err:
+        raise SweepFolderError(f"{Path(path) / CHECKSUMS} is unreadable ({err})") from None
+    checksums = {}
+    for line in text.splitlines():
+        match = _CHECKSUM_LINE.match(line)
+        if match:
+            checksums[match[2]] = match[1]
+    return checksums
+
+
+def _checksum_line(name, sha256):
+    return f"{sha256}  {name}\n"
+
+
+def check_part(path, first, stop, spec_hash, kernel_digest, sha256=None):
+    """None if the part at ``path`` is complete, intact and belongs to the sweep; else the problem.
+
+    ``sha256`` is the checksum recorded when the part was written (None: none recorded).
+    """
     try:
         parquet = pq.ParquetFile(path, page_checksum_verification=True)
         rows = parquet.metadata.num_rows
@@ -176,6 +227,14 @@ def check_part(path, first, stop, spec_hash, kernel_digest):
         return f"unreadable rollout ids ({err})"
     if not np.array_equal(ids, np.arange(first, stop)):
         return "its rollout ids do not match its name"
+    # last, so that the checks above name what is wrong where they can
+    if sha256 is None:
+        return NO_CHECKSUM
+    try:
+        if file_sha256(path) != sha256:
+            return BAD_CHECKSUM
+    except OSError as err:
+        return f"unreadable ({err})"
     return None
 
 
@@ -191,7 +250,7 @@ def scan_folder(path, metadata=None):
     found = []
     for entry in sorted(path.iterdir()):
         match = _PART.match(entry.name)
-        if entry.name in (MANIFEST, LOCK):
+        if entry.name in _OWN_FILES:
             continue
         if not _ours(entry):
             scan.foreign.append(entry)
@@ -205,6 +264,7 @@ def scan_folder(path, metadata=None):
         scan.damaged = [_with_problem(p, "no sweep metadata in the folder") for p in found]
         return scan
     scan.metadata = scan.metadata or reference
+    checksums = read_checksums(path)
     n_rollouts = reference["n_rollouts"]
     end = 0
     for part in found:
@@ -213,8 +273,9 @@ def scan_folder(path, metadata=None):
         elif part.first < end:
             part.problem = "overlaps an earlier part"
         else:
+            part.sha256 = checksums.get(part.path.name)
             part.problem = check_part(part.path, part.first, part.stop, reference["spec_hash"],
-                                      reference["kernel_sources_digest"])
+                                      reference["kernel_sources_digest"], part.sha256)
         if part.problem is None:
             scan.parts.append(part)
             end = part.stop
@@ -306,22 +367,36 @@ class SweepFolder:
         for leftover in scan.temporary + [part.path for part in scan.damaged]:
             leftover.unlink(missing_ok=True)
         self._write_atomically(self.path / MANIFEST, json.dumps(self.metadata, indent=1).encode())
+        self._write_atomically(self.path / CHECKSUMS, "".join(
+            _checksum_line(part.path.name, part.sha256) for part in scan.parts).encode())
         return scan
 
-    def write_part(self, first, stop, parquet):
-        """Write the Parquet bytes of rollouts ``first .. stop - 1`` as a part (temporary
-        name, fsync, rename); return its path."""
+    def write_part(self, first, stop, parquet, sha256=None):
+        """Record the SHA-256 of the Parquet bytes of rollouts ``first .. stop - 1``
+        (computed here unless given), then write them as a part (temporary name, fsync,
+        rename); return the part's path."""
         target = self.path / part_name(first, stop)
+        sha256 = sha256 or hashlib.sha256(parquet).hexdigest()
+        # checksum first: a part visible under its name always has one, whenever the run dies
+        with open(self.path / CHECKSUMS, "a") as log:
+            log.write(_checksum_line(target.name, sha256))
+            log.flush()
+            os.fsync(log.fileno())
         self._write_atomically(target, parquet)
         return target
 
     def _write_atomically(self, target, content):
         temporary = target.with_name(f".{target.name}.tmp-{os.getpid()}")
-        with open(temporary, "wb") as handle:
-            handle.write(content)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(temporary, target)
+        try:
+            with open(temporary, "wb") as handle:
+                handle.write(content)
+                handle.flush()
+                os.fsync(handle.fileno())
+            os.replace(temporary, target)
+        except BaseException:
+            # Ctrl-C or a full disk mid-write: no leftover (a SIGKILL's is removed on resume)
+            temporary.unlink(missing_ok=True)
+            raise
         directory = os.open(self.path, os.O_RDONLY)
         try:
             os.fsync(directory)
@@ -350,7 +425,7 @@ def _refuse_foreign_files(path):
 
 
 def _ours(entry):
-    if entry.name in (MANIFEST, LOCK) or _TEMP.match(entry.name):
+    if entry.name in _OWN_FILES or _TEMP.match(entry.name):
         return True
     return bool(_PART.match(entry.name)) and entry.is_file()
 
@@ -379,8 +454,10 @@ def _refusal(path, previous, current):
 def load_results(path, allow_partial=False):
     """Read a sweep folder: (results DataFrame sorted by rollout_id, metadata dict).
 
-    Only complete parts are read. Raises SweepFolderError if the folder holds no
-    sweep, or if rollouts are missing and ``allow_partial`` is false.
+    Only complete, intact parts are read (each checked against its recorded SHA-256).
+    Raises SweepFolderError if the folder holds no sweep, if a part is damaged (the
+    message names it) and ``allow_partial`` is false, or if rollouts are missing and
+    ``allow_partial`` is false.
     """
     path = Path(path)
     if not path.is_dir():
@@ -389,6 +466,11 @@ def load_results(path, allow_partial=False):
     if scan.metadata is None:
         raise SweepFolderError(f"{path} holds no sweep results ({MANIFEST} and parts missing)")
     n_rollouts = scan.metadata["n_rollouts"]
+    if scan.damaged and not allow_partial:
+        part = scan.damaged[0]
+        others = f" (and {len(scan.damaged) - 1} more damaged parts)" if len(scan.damaged) > 1 else ""
+        raise SweepFolderError(f"{part.path}: {part.problem}{others}; run the same spec again to redo it, "
+                               f"or pass allow_partial=True to read the intact parts")
     if scan.n_done != n_rollouts and not allow_partial:
         raise SweepFolderError(
             f"{path} holds {scan.n_done} of {n_rollouts} rollouts ({len(scan.damaged)} damaged parts); "

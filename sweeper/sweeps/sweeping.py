@@ -16,6 +16,7 @@ backend, or the order of the input rows: each chunk is an independent kernel bat
 size), and rollouts are numbered in the canonical order of ``sweeper.sweeps.table``.
 """
 
+import sys
 import time
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -27,7 +28,7 @@ import kernels
 from kernels.layout import LANES
 
 from ..model.thesis_vehicle import THESIS_DT_S
-from ..run.parallel import BACKENDS, dask_workers, local_workers, map_unordered, warm_kernel
+from ..run.parallel import BACKENDS, WorkersLost, dask_workers, local_workers, map_unordered, warm_kernel
 from ..run.progress import SweepProgress, progress_enabled
 from ..run.simulation import DEFAULT_OVERTURN_ROLL_DEG
 from .chunks import ChunkFailed, ChunkTask, compute_chunk
@@ -41,6 +42,10 @@ MAX_AUTO_CHUNK = 4096
 
 CHUNKS_PER_WORKER = 8
 """Automatic chunks aim at this many per worker, for load balance and a live progress bar."""
+
+LARGE_SWEEP_ROLLOUTS = 1_000_000
+"""A sweep of more rollouts says how many before it starts (``notify``), so that a grid
+that multiplied out larger than meant can be stopped at once."""
 
 _WORKER_DEATHS = ("TerminatedWorkerError", "BrokenProcessPool", "KilledWorker")
 
@@ -143,13 +148,17 @@ def sweep(rollouts=None, grid=None, *, plans=(), model="thesis", integrator=None
 
 
 def run_sweep(spec, out, *, n_jobs=None, backend="loky", scheduler=None, progress=None,
-              overwrite=False):
+              overwrite=False, notify=None):
     """Run ``spec`` into the folder ``out``, computing only the rollouts not already there.
 
     Every rollout is checked before anything is written. A folder holding another
     spec's results is refused unless ``overwrite``. Complete chunks stay on disk if the
     run is interrupted; running again finishes the sweep with exactly the table an
     uninterrupted run writes.
+
+    ``notify(text)`` receives a line before the run starts if the sweep has more than
+    LARGE_SWEEP_ROLLOUTS rollouts (default: printed to stderr when the progress bar
+    is shown).
 
     Returns
     -------
@@ -165,6 +174,7 @@ def run_sweep(spec, out, *, n_jobs=None, backend="loky", scheduler=None, progres
     started = time.perf_counter()
     table = rollout_table(spec)
     _check_backend(backend, n_jobs, scheduler)
+    _announce_size(spec, table, notify, progress)
     metadata = sweep_metadata(spec, table)
     warm_kernel()
     with _parallelism(backend, n_jobs, scheduler) as workers, \
@@ -181,7 +191,8 @@ def run_sweep(spec, out, *, n_jobs=None, backend="loky", scheduler=None, progres
                 bar.note(f"redoing {part.path.name}: {part.problem}")
             compute_started = time.perf_counter()
             _compute(table, metadata, ranges, workers,
-                     lambda result: folder.write_part(result.first, result.stop, result.parquet), bar,
+                     lambda result: folder.write_part(result.first, result.stop, result.parquet, result.sha256),
+                     bar,
                      saved=f"completed chunks are in {folder.path}; run again to resume")
             compute_s = time.perf_counter() - compute_started
     return SweepReport(Path(out), table.n_rollouts, table.n_rollouts - scan.n_done, scan.n_done,
@@ -189,10 +200,12 @@ def run_sweep(spec, out, *, n_jobs=None, backend="loky", scheduler=None, progres
                        compute_s, workers.describe(), size)
 
 
-def sweep_table(spec, *, n_jobs=None, backend="loky", scheduler=None, progress=None):
-    """Run ``spec`` in memory; return the results DataFrame sorted by ``rollout_id``."""
+def sweep_table(spec, *, n_jobs=None, backend="loky", scheduler=None, progress=None, notify=None):
+    """Run ``spec`` in memory; return the results DataFrame sorted by ``rollout_id``
+    (``notify`` as in ``run_sweep``)."""
     table = rollout_table(spec)
     _check_backend(backend, n_jobs, scheduler)
+    _announce_size(spec, table, notify, progress)
     metadata = sweep_metadata(spec, table)
     warm_kernel()
     results = {}
@@ -206,6 +219,21 @@ def sweep_table(spec, *, n_jobs=None, backend="loky", scheduler=None, progress=N
                      bar, saved="nothing was saved (no output folder)")
     ordered = [decode_part(results.pop(first)) for first in sorted(results)]
     return results_frame(pa.concat_tables(ordered) if ordered else RESULT_SCHEMA.empty_table())
+
+
+def _announce_size(spec, table, notify, progress):
+    if table.n_rollouts <= LARGE_SWEEP_ROLLOUTS:
+        return
+    if notify is None:
+        if not progress_enabled(progress):
+            return
+        notify = _print_to_stderr
+    notify(f"sweep {spec.name!r} has {table.n_rollouts:,} rollouts; starting (Ctrl-C stops it, "
+           f"running it again resumes)")
+
+
+def _print_to_stderr(text):
+    print(text, file=sys.stderr)
 
 
 def chunk_ranges(missing, size):
@@ -276,6 +304,9 @@ def _compute(table, metadata, ranges, workers, on_result, bar, saved):
             bar.advance(result.stop - result.first)
     except ChunkFailed as err:
         raise ChunkFailed(f"{err}; {saved}") from err
+    except WorkersLost as err:
+        chunks = ", ".join(in_flight.values()) or "none dispatched"
+        raise WorkerDied(f"{err}, with the chunks of rollouts {chunks} unfinished; {saved}") from err
     except Exception as err:
         if type(err).__name__ not in _WORKER_DEATHS:
             raise

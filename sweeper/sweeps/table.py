@@ -33,7 +33,7 @@ from ..model.maneuvers import plan_names, resolve_plan
 from ..model.rollout import PackedBatch, plan_arrays, resolve_integrator
 from ..model.thesis_vehicle import thesis_defaults
 from ..model.vehicle import PARAM_INDEX, PARAM_NAMES, PARAMETER_ALIASES, parameter_names, vehicle_parameters
-from .spec import ROLLOUT_FIELDS, finite_number, same_plan
+from .spec import ROLLOUT_FIELDS, check_peak_throttle, finite_number, same_plan
 
 DIGEST_FORMAT = "rollover-sweeper-rollouts/1"
 _DIGEST_BLOCK = 65536  # rollouts hashed per step; part of the digest's definition
@@ -193,7 +193,7 @@ def rollout_table(spec):
     raw_blocks = []
     if spec.grid:
         raw_blocks.append(("grid", _grid_axes(spec.grid, plans)))
-    tables = [_rows_columns(frame, spec.table_name(k), _labeller(spec, k), plans)
+    tables = [(_rows_columns(frame, spec.table_name(k), _labeller(spec, k), plans), _labeller(spec, k))
               for k, frame in enumerate(spec.tables) if len(frame)]
     if tables:
         raw_blocks.append(("rows", tables))
@@ -281,6 +281,7 @@ def _grid_axes(grid, plans):
         if not finite_number(value):
             raise ValueError(f"grid axis 'peak_throttle', entry {i}: must be a finite number, got {value!r}")
     axes["peak_throttle"] = [float(v) for v in grid["peak_throttle"]]
+    check_peak_throttle(axes["peak_throttle"], lambda i: f"grid axis 'peak_throttle', entry {i}")
     param_axes = [k for k in grid if k not in ROLLOUT_FIELDS]
     for name in param_axes:
         for i, value in enumerate(grid[name]):
@@ -358,6 +359,7 @@ def _rows_columns(frame, table_name, label, plans):
                                  f"{', '.join(EXIT_MODES)}, got {mode!r}")
         columns["exit_at"] = modes
     columns["peak_throttle"] = _numeric_column(frame, "peak_throttle", label)
+    check_peak_throttle(columns["peak_throttle"], lambda i: f"{label(i)}, column 'peak_throttle'")
     numeric = {name: _numeric_column(frame, name, label) for name in param_columns}
     if numeric:
         stacked = np.column_stack([order_key(numeric[name]) for name in param_columns])
@@ -403,8 +405,13 @@ def _numeric_column(frame, name, label):
     return out
 
 
-def _rows_block(tables, codes, base, default_exit):
-    """Merge the tables' resolved columns and sort them canonically into a RowsBlock."""
+def _rows_block(labelled_tables, codes, base, default_exit):
+    """Merge the tables' resolved columns and sort them canonically into a RowsBlock.
+
+    ValueError naming both rows if one rollout is given twice: its results would be
+    two rows with one meaning, and a resume could not tell them apart.
+    """
+    tables = [columns for columns, _ in labelled_tables]
     maneuver, exit_code, peak = [], [], []
     for columns in tables:
         names, inverse = columns["maneuver"]
@@ -421,6 +428,25 @@ def _rows_block(tables, codes, base, default_exit):
                                  for columns in tables]) for i in touched}
     keys = [maneuver, exit_code, order_key(peak)] + [order_key(params[i]) for i in sorted(params)]
     order = np.lexsort(keys[::-1])
+    _refuse_duplicates(np.column_stack(keys)[order], order, labelled_tables)
     return RowsBlock(maneuver[order], exit_code[order], peak[order],
                      {i: values[order] for i, values in params.items()}, base)
 
+
+
+def _refuse_duplicates(sorted_keys, order, labelled_tables):
+    """ValueError naming the first two rows (in canonical order) that are one rollout."""
+    if sorted_keys.shape[0] < 2:
+        return
+    same = np.flatnonzero((sorted_keys[1:] == sorted_keys[:-1]).all(axis=1))
+    if not same.size:
+        return
+    sizes = np.cumsum([0] + [columns["peak_throttle"].size for columns, _ in labelled_tables])
+
+    def label(position):
+        table = int(np.searchsorted(sizes, position, side="right")) - 1
+        return labelled_tables[table][1](position - sizes[table])
+
+    first, second = sorted(int(order[j]) for j in (same[0], same[0] + 1))
+    raise ValueError(f"{label(first)} and {label(second)} are the same rollout (same maneuver, exit mode, "
+                     f"peak throttle and parameters); give each rollout once")
