@@ -59,8 +59,8 @@ from sweeper.analysis.search import (
 from sweeper.model.maneuvers import SETTLE_THROTTLES, resolve_plan, with_settle
 from sweeper.model.rollout import Rollout
 from sweeper.model.thesis_vehicle import thesis_defaults
-from sweeper.provenance import markdown_header, provenance, write_parquet
 from sweeper.run.simulation import trajectories
+from sweeper.sweeps.provenance import markdown_header, provenance, write_parquet
 
 from .common import (
     THESIS_CG_HEIGHT_ABOVE_AXLE_IN,

@@ -31,8 +31,8 @@ from sweeper.analysis.plots import ssf_comparison
 from sweeper.analysis.search import Configuration, find_critical_throttles
 from sweeper.model.rollout import Rollout
 from sweeper.model.vehicle import vehicle_parameters
-from sweeper.provenance import markdown_header, provenance, write_parquet
 from sweeper.run.simulation import trajectories
+from sweeper.sweeps.provenance import markdown_header, provenance, write_parquet
 
 from .common import StudyFolder, parse_values
 

@@ -27,8 +27,8 @@ from kernels.layout import TIRES
 from sweeper.analysis.search import Configuration, find_critical_throttles
 from sweeper.model.rollout import Rollout
 from sweeper.model.thesis_vehicle import THESIS_RAMP_SLOPE_DEG, thesis_defaults
-from sweeper.provenance import markdown_header, provenance
 from sweeper.run.simulation import simulate
+from sweeper.sweeps.provenance import markdown_header, provenance
 
 from .common import THESIS_STATEMENTS, StudyFolder
 

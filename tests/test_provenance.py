@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 
 from sweeper.cli import main as sweeper_main
-from sweeper.provenance import markdown_header, provenance, read_provenance, write_parquet
+from sweeper.sweeps.provenance import markdown_header, provenance, read_provenance, write_parquet
 from sweeper.sweeps.storage import _git_commit
 
 
@@ -41,3 +41,16 @@ def test_sweeper_version(capsys):
         assert f"git {commit[:12]}" in out
     done = subprocess.run([sys.executable, "-m", "sweeper.cli", "--version"], capture_output=True, text=True)
     assert done.returncode == 0 and done.stdout.startswith("rollover-sweeper ")
+
+
+def test_trajectory_files_carry_their_provenance(tmp_path):
+    from sweeper.cli import main
+
+    target = tmp_path / "jturn.parquet"
+    assert main(["simulate", "--maneuver", "jturn", "--peak-throttle", "0.5", "--integrator", "rk4",
+                 "--trajectory", str(target), "--every", "100"]) == 0
+    record = read_provenance(target)
+    assert record["made_by"] == "sweeper simulate"
+    assert record["integrator"] == "rk4" and record["model_variant"] == "thesis"
+    assert record["arguments"]["peak_throttle"] == 0.5 and record["dt_s"] == 0.001
+    assert record["git_commit"] is None or len(record["git_commit"]) == 40

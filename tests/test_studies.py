@@ -13,7 +13,7 @@ from studies import common, rollover_envelope, steady_circle_ssf, thesis_validat
 from sweeper import Rollout, simulate
 from sweeper.model.maneuvers import LISTING_PLANS
 from sweeper.model.thesis_vehicle import thesis_defaults
-from sweeper.provenance import read_provenance
+from sweeper.sweeps.provenance import read_provenance
 
 SMALL_GRID = ["--cg-heights", "8,14", "--stiffnesses", "10"]
 

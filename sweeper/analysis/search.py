@@ -396,8 +396,8 @@ def _transition_text(part):
 
 
 def _nullable(values):
-    return pd.array([None if v is None or (isinstance(v, float) and math.isnan(v)) else float(v)
-                     for v in values], dtype="Float64")
+    """float64 with NaN for a missing value (the tables' one convention for numbers)."""
+    return np.array([np.nan if v is None else float(v) for v in values], dtype=np.float64)
 
 
 def _envelope_frame(configurations, unit_config, unit_event, outcome, low, high, high_row, n_max_rpm,

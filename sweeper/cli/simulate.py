@@ -14,6 +14,7 @@ from ..model.rollout import Rollout
 from ..model.thesis_vehicle import THESIS_DT_S
 from ..model.vehicle import parameter_names
 from ..run.simulation import DEFAULT_OVERTURN_ROLL_DEG, simulate, trajectory
+from ..sweeps.provenance import provenance, write_parquet
 from ..sweeps.spec import check_peak_throttle
 from .common import parse_overrides
 
@@ -66,7 +67,11 @@ def main(args):
         target = trajectory_target(args.trajectory)
         frame = trajectory(rollout, args.dt, args.every, args.overturn_roll_deg)
         summary = frame.attrs["summary"]
-        write_atomically(target, lambda path: frame.to_parquet(path, index=False))
+        record = provenance("sweeper simulate", {
+            "maneuver": args.maneuver, "peak_throttle": args.peak_throttle, "set": list(args.set),
+            "exit_at": args.exit_at, "every": args.every}, model=args.model,
+            integrator=args.integrator, dt_s=args.dt, overturn_roll_deg=args.overturn_roll_deg)
+        write_atomically(target, lambda path: write_parquet(frame, path, record))
     else:
         summary = simulate(rollout, args.dt, args.overturn_roll_deg).iloc[0].to_dict()
     print_summary(summary)

@@ -7,9 +7,6 @@ tree differed from it, the kernel sources digest, the model variant, integrator,
 step and overturn angle, the vehicle defaults, the arguments of what was run, the
 library versions and the time. The facts a sweep's metadata holds are gathered by
 ``sweeper.sweeps.storage``; this module reuses its functions.
-
-This module sits in the facade (directly in ``sweeper/``): the layers below may not
-import it.
 """
 
 import datetime
@@ -22,10 +19,10 @@ import pyarrow.parquet as pq
 import kernels
 from kernels.models import DEFAULT_MODEL, variant
 
-from .model.rollout import resolve_integrator
-from .model.thesis_vehicle import THESIS_DT_S
-from .run.simulation import DEFAULT_OVERTURN_ROLL_DEG
-from .sweeps.storage import _git_commit, _git_tree_modified, _package_version
+from ..model.rollout import resolve_integrator
+from ..model.thesis_vehicle import THESIS_DT_S
+from ..run.simulation import DEFAULT_OVERTURN_ROLL_DEG
+from .storage import _git_commit, _git_tree_modified, _package_version
 
 FORMAT = "rollover-sweeper-output/1"
 METADATA_KEY = b"rollover_sweeper"
