@@ -18,7 +18,7 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numba
 import numpy as np
-from numba import njit
+from numba import njit, types
 
 from .dispatch import derivative, init_variant_lane, variant_sizes
 from .events import event_stops, finish_summary, record_events, reset_summary
@@ -107,9 +107,9 @@ def _commit(W, dt_s, refused):
         W[CONTROL.active * LANES + l] = 0.0 if stop else was_active
 
 
-@njit(inline="always", **FAST)
+@njit(**FAST)  # holds its own lane loops: called, not inlined
 def _events_of_final_states(W, dt_s, model, segment, vehicles, plan_times_s, plan_left,
-                            plan_right, plan_rows, peak):
+                            plan_right, plan_rows, peak, stopping_lane):
     """Record the events of the state each stopping lane ends in (its last step's result),
     so no state a rollout produced goes unchecked: an overturn on the last step counts.
 
@@ -118,23 +118,16 @@ def _events_of_final_states(W, dt_s, model, segment, vehicles, plan_times_s, pla
     from, and recording it twice changes nothing. A diverged lane's last finite state was
     checked already.
     """
-    finishing = False
-    for l in range(LANES):
-        finishing |= ((W[CONTROL.active * LANES + l] == 0.0) & (vehicles[l] >= 0)
-                      & (W[CONTROL.diverged * LANES + l] == 0.0))
-    if not finishing:
-        return
     for l in range(LANES):
         stopping = ((W[CONTROL.active * LANES + l] == 0.0) & (vehicles[l] >= 0)
                     & (W[CONTROL.diverged * LANES + l] == 0.0))
-        W[CONTROL.finishing * LANES + l] = 1.0 if stopping else 0.0
+        stopping_lane[l] = stopping
         W[CONTROL.active * LANES + l] = 1.0 if stopping else W[CONTROL.active * LANES + l]
     advance_segments(W, segment, vehicles, plan_times_s, plan_left, plan_right, plan_rows, peak)
     derivative(W, model)
     record_events(W, dt_s)
     for l in range(LANES):
-        W[CONTROL.active * LANES + l] = 0.0 if W[CONTROL.finishing * LANES + l] != 0.0 else W[
-            CONTROL.active * LANES + l]
+        W[CONTROL.active * LANES + l] = 0.0 if stopping_lane[l] else W[CONTROL.active * LANES + l]
 
 
 @njit(**EXACT)
@@ -177,6 +170,7 @@ def _run_chunk(model, integrator, first, stop, stride, params, plan_times_s, pla
     W = aligned_work_array(n_rows * LANES)
     W_bits = W.view(np.int64)
     refused = np.zeros(LANES, dtype=np.bool_)
+    stopping = np.zeros(LANES, dtype=np.bool_)
     segment = np.zeros(LANES, dtype=np.int64)
     vehicles = np.full(LANES, -1, dtype=np.int64)
     waiting = first
@@ -198,8 +192,13 @@ def _run_chunk(model, integrator, first, stop, stride, params, plan_times_s, pla
         integrator_step(W, W_bits, dt_s, model, integrator, refused, segment, vehicles,
                         plan_times_s, plan_left, plan_right, plan_rows, peak)
         _commit(W, dt_s, refused)
-        _events_of_final_states(W, dt_s, model, segment, vehicles, plan_times_s, plan_left,
-                                plan_right, plan_rows, peak)
+        finishing = False
+        for l in range(LANES):
+            finishing |= ((W[CONTROL.active * LANES + l] == 0.0) & (vehicles[l] >= 0)
+                          & (W[CONTROL.diverged * LANES + l] == 0.0))
+        if finishing:  # some lane stopped this step: check the state it ends in
+            _events_of_final_states(W, dt_s, model, segment, vehicles, plan_times_s, plan_left,
+                                    plan_right, plan_rows, peak, stopping)
         running = False
         for l in range(LANES):
             if W[CONTROL.active * LANES + l] == 0.0 and vehicles[l] >= 0:
@@ -270,22 +269,53 @@ def run_batch(model, integrator, params, plan_times_s, plan_left, plan_right, pl
     """
     n = params.shape[0]
     n_chunks = max(1, min((n + LANES - 1) // LANES, int(n_chunks)))
+    arrays = (params, plan_times_s, plan_left, plan_right, plan_rows, peak, exit_mode)
+    tail = (dt_s, overturn_roll_deg, record_every, out, traj, traj_rows)
+    runner = _compiled_chunk(model, integrator, arrays + tail)
+    first = 0
+    if runner is None:  # first call of this pair and these types: compile (or load) it
+        run_chunk(model, integrator, 0, n, n_chunks, *arrays, *tail)
+        runner = _compiled_chunk(model, integrator, arrays + tail) or run_chunk
+        first = 1
 
     def chunk(c):
-        run_chunk(model, integrator, c, n, n_chunks, params, plan_times_s, plan_left, plan_right,
-                  plan_rows, peak, exit_mode, dt_s, overturn_roll_deg, record_every, out, traj,
-                  traj_rows)
+        runner(model, integrator, c, n, n_chunks, *arrays, *tail)
 
-    workers = max(1, min(int(n_threads), n_chunks))
+    workers = max(1, min(int(n_threads), n_chunks - first))
     if workers == 1:
-        for c in range(n_chunks):
+        for c in range(first, n_chunks):
             chunk(c)
         return
     # a thread pool rather than Numba's parallel=True: the same work, without compiling
     # a parfor (about 3 s of every cold start)
     with ThreadPoolExecutor(workers) as pool:
-        for done in [pool.submit(chunk, c) for c in range(n_chunks)]:
+        for done in [pool.submit(chunk, c) for c in range(first, n_chunks)]:
             done.result()
+
+
+_COMPILED = {}
+"""(model, integrator, argument types) -> run_chunk's compiled entry point."""
+
+
+def _compiled_chunk(model, integrator, arguments):
+    """run_chunk's compiled entry point for this pair and these argument types, or None.
+
+    Calling the dispatcher with plain ints costs about 4 ms a call (it types the call
+    before asking for the literals); a search makes thousands of small calls, so the
+    entry point found once is called directly.
+    """
+    kinds = tuple(numba.typeof(a) for a in arguments)
+    key = (model, integrator, kinds)
+    if key not in _COMPILED:
+        wanted = (types.literal(model), types.literal(integrator), types.int64, types.int64,
+                  types.int64, *kinds)
+        for signature, compiled in run_chunk.overloads.items():
+            if tuple(signature) == wanted:
+                _COMPILED[key] = compiled.entry_point
+                break
+        else:
+            return None
+    return _COMPILED[key]
 
 
 def run(model, integrator_name, params, plan_times_s, plan_left, plan_right, plan_rows, peak,

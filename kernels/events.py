@@ -102,7 +102,7 @@ def _record_lane(W, l, dt_s):
     W[CONTROL.step_distance_in * LANES + l] = W[OUTPUT.ground_speed_ips * LANES + l] * dt_s
 
 
-@njit(**FAST)  # holds its own lane loop: called, not inlined
+@njit(inline="always", **FAST)
 def record_events(W, dt_s):
     """Update every lane's event summary from its state at its clock and the outputs
     the derivative computed there."""

@@ -64,7 +64,6 @@ CONTROL = _rows.group("Control", (
     "diverged",        # 1.0 once a non-finite state was refused
     "inv_gravity_s2_per_in",  # 1 / the variant's gravity, for accelerations in g (set by its init_lane)
     "step_distance_in",  # horizontal distance of the step being taken, added when it commits
-    "finishing",       # 1.0 while the events of a stopping lane's final state are recorded
 ))
 TOUCHED = _rows.group("Touched", TIRES)  # 1.0 once the tire has touched the ground
 

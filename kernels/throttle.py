@@ -32,7 +32,7 @@ def load_segment(W, l, times_s, left, right, k, peak, last_segment):
     W[SEGMENT.right_per_s * LANES + l] = (right[k + 1] * peak - y0_r) / (t1 - t0)
 
 
-@njit(**FAST)  # holds its own lane loop: called, not inlined
+@njit(inline="always", **FAST)
 def advance_segments(W, segment, vehicles, plan_times_s, plan_left, plan_right, plan_rows, peak):
     """Move every occupied lane (vehicle index >= 0) to the plan segment holding its stage time."""
     due = False
