@@ -45,7 +45,6 @@ A probe whose state diverged counts as showing the event only if the event came
 before the divergence; ``n_diverged_probes`` says how many there were.
 """
 
-import itertools
 import math
 from dataclasses import dataclass, field
 
@@ -368,26 +367,50 @@ def _without_event(probe, event):
 
 
 def _transition_frame(probes, events, n_max_rpm):
-    """Every change of an event's presence between neighbouring probed throttles of a configuration."""
-    rows = []
-    by_configuration = list(probes.groupby("configuration_id", sort=True))
-    for (configuration_id, part), event in itertools.product(by_configuration, events):
-        known = part[part[f"{event}_seen"].notna()].sort_values("peak_throttle", kind="stable")
-        known = known.drop_duplicates("peak_throttle")
+    """Every change of an event's presence between neighbouring probed throttles of a configuration.
+
+    Rows are ordered by configuration, then event (in ``events`` order), then throttle.
+    """
+    frames = []
+    for order, event in enumerate(events):
+        known = probes[probes[f"{event}_seen"].notna()]
+        known = known.sort_values(["configuration_id", "peak_throttle"], kind="stable")
+        known = known.drop_duplicates(["configuration_id", "peak_throttle"]).reset_index(drop=True)
+        config = known["configuration_id"].to_numpy(np.int64)
         throttle = known["peak_throttle"].to_numpy(float)
         seen = known[f"{event}_seen"].to_numpy(bool)
-        rpm = n_max_rpm[configuration_id]
-        for i in np.flatnonzero(seen[1:] != seen[:-1]):
-            onset = bool(seen[i + 1])
-            rows.append({
-                "configuration_id": int(configuration_id), "event": event,
-                "kind": "onset" if onset else "end",
-                "throttle_below": throttle[i], "throttle_above": throttle[i + 1],
-                "axle_speed_below_rpm": throttle[i] * rpm, "axle_speed_above_rpm": throttle[i + 1] * rpm,
-                "status_without_event": _without_event(known.iloc[i if onset else i + 1], event)})
-    frame = pd.DataFrame(rows, columns=list(TRANSITION_COLUMNS))
+        i = np.flatnonzero((config[1:] == config[:-1]) & (seen[1:] != seen[:-1]))
+        onset = seen[i + 1]
+        without = known.iloc[np.where(onset, i, i + 1)]
+        rpm = n_max_rpm[config[i]]
+        frames.append(pd.DataFrame({
+            "configuration_id": config[i], "event": event,
+            "kind": np.where(onset, "onset", "end").astype(object),
+            "throttle_below": throttle[i], "throttle_above": throttle[i + 1],
+            "axle_speed_below_rpm": throttle[i] * rpm, "axle_speed_above_rpm": throttle[i + 1] * rpm,
+            "status_without_event": _statuses_without(without, event),
+            "_order": order}))
+    frame = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=[*TRANSITION_COLUMNS, "_order"])
+    frame = frame.sort_values(["configuration_id", "_order", "throttle_below"], kind="stable")
+    frame = frame.reset_index(drop=True)[list(TRANSITION_COLUMNS)]
     return frame.astype({"configuration_id": "int64", "event": object, "kind": object,
                          "status_without_event": object})
+
+
+def _statuses_without(probes, event):
+    """``_without_event`` of each probe (row) that did not show ``event``, vectorized."""
+    result = np.full(len(probes), "plan end", dtype=object)
+    decided = np.zeros(len(probes), dtype=bool)
+    diverged = (probes["status"] == "diverged").to_numpy()
+    result[diverged] = "divergence"
+    decided |= diverged
+    for other in TERMINAL_EVENTS:
+        if other == event:
+            continue
+        seen = probes[f"{other}_seen"].fillna(False).to_numpy(bool) & ~decided
+        result[seen] = other
+        decided |= seen
+    return result
 
 
 def _transition_text(part):
