@@ -14,24 +14,15 @@ from ..model.thesis_vehicle import THESIS_DT_S
 
 DEFAULT_OVERTURN_ROLL_DEG = 90.0
 
+_KERNEL_TO_SUMMARY = {
+    "status_code": ("status",),
+    "steps_taken": ("simulated_time_s",),
+    "first_liftoff_tire_index": ("first_liftoff_tire", "commanded_axle_speed_rpm"),
+}
+"""Kernel summary fields shown under another name (or followed by a derived column)."""
+
 SUMMARY_COLUMNS = (
-    "status",
-    "simulated_time_s",
-    "first_liftoff_time_s",
-    "first_liftoff_tire",
-    "commanded_axle_speed_rpm",
-    "forward_speed_at_liftoff_ips",
-    "left_wheel_speed_at_liftoff_rpm",
-    "right_wheel_speed_at_liftoff_rpm",
-    "lateral_accel_at_liftoff_g",
-    "roll_at_liftoff_deg",
-    "overturn_time_s",
-    "pitchover_time_s",
-    "max_abs_roll_deg",
-    "max_abs_pitch_deg",
-    "distance_travelled_in",
-    *(f"liftoff_time_{tire}_s" for tire in layout.TIRES),
-    *(f"min_normal_force_{tire}_lbf" for tire in layout.TIRES),
+    *(name for field in layout.SUMMARY_FIELDS for name in _KERNEL_TO_SUMMARY.get(field, (field,))),
     "final_x_in", "final_y_in", "final_z_in", "final_roll_rad", "final_pitch_rad", "final_yaw_rad",
 )
 """Columns of a rollout summary (after the rollout's own input columns)."""
