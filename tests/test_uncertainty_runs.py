@@ -106,3 +106,32 @@ def test_killed_mid_run_then_resumed_gives_the_uninterrupted_table(tmp_path):
     uninterrupted, _ = uncertainty_samples(read_uncertainty_spec(spec), n_jobs=1)
     assert_bit_identical(resumed, uninterrupted)
     assert (out / "probabilities.parquet").is_file() and (out / "summary.md").is_file()
+
+
+def test_corrupted_bytes_inside_a_samples_part_are_found_refused_and_redone(reference, tmp_path):
+    from test_storage import flip_bytes
+
+    from sweeper.sweeps.storage import SweepFolderError
+    from sweeper.uncertainty import run_uncertainty
+    from sweeper.uncertainty.running import prepare
+    from sweeper.uncertainty.storage import scan_samples, study_metadata
+
+    spec, table = reference
+    spec = dataclasses.replace(spec, chunk_size=8)
+    out = tmp_path / "study"
+    run_uncertainty(spec, out, n_jobs=1, progress=False, figures=False)
+    names = sorted(p.name for p in (out / "samples").glob("part-*.parquet"))
+    assert len(names) == 3 and len((out / "samples" / "_parts.sha256").read_text().splitlines()) == 3
+    flip_bytes(out / "samples" / names[1])
+    response, design = prepare(spec)
+    scan = scan_samples(out / "samples", study_metadata(spec, design, response), response.schema(spec))
+    assert [(p.path.name, p.problem.split(" (")[0]) for p in scan.damaged] == [
+        (names[1], "its bytes differ from the SHA-256 recorded when it was written")]
+    with pytest.raises(SweepFolderError, match=rf"{names[1]}: its bytes differ from the SHA-256 .* run the same"):
+        load_samples(out)
+    untouched = {name: (out / "samples" / name).stat().st_ino for name in (names[0], names[2])}
+    report = run_uncertainty(spec, out, n_jobs=1, progress=False, figures=False)
+    assert report.damaged_parts == (names[1],) and (report.n_reused, report.n_computed) == (16, 8)
+    assert {name: (out / "samples" / name).stat().st_ino for name in untouched} == untouched
+    assert_bit_identical(load_samples(out)[0], table)
+    assert len((out / "samples" / "_parts.sha256").read_text().splitlines()) == 3

@@ -228,6 +228,12 @@ def check_part(path, first, stop, spec_hash, kernel_digest, sha256=None):
     if not np.array_equal(ids, np.arange(first, stop)):
         return "its rollout ids do not match its name"
     # last, so that the checks above name what is wrong where they can
+    return checksum_problem(path, sha256)
+
+
+def checksum_problem(path, sha256):
+    """None if the file at ``path`` has the SHA-256 ``sha256`` recorded when it was written; else
+    the problem (``NO_CHECKSUM`` when none was recorded, ``BAD_CHECKSUM`` when the bytes differ)."""
     if sha256 is None:
         return NO_CHECKSUM
     try:
@@ -367,9 +373,13 @@ class SweepFolder:
         for leftover in scan.temporary + [part.path for part in scan.damaged]:
             leftover.unlink(missing_ok=True)
         self._write_atomically(self.path / MANIFEST, json.dumps(self.metadata, indent=1).encode())
-        self._write_atomically(self.path / CHECKSUMS, "".join(
-            _checksum_line(part.path.name, part.sha256) for part in scan.parts).encode())
+        self.write_checksums(scan.parts)
         return scan
+
+    def write_checksums(self, parts):
+        """Rewrite the checksum file with the recorded SHA-256 of ``parts`` (the parts found good)."""
+        self._write_atomically(self.path / CHECKSUMS, "".join(
+            _checksum_line(part.path.name, part.sha256) for part in parts).encode())
 
     def write_part(self, first, stop, parquet, sha256=None):
         """Record the SHA-256 of the Parquet bytes of rollouts ``first .. stop - 1``

@@ -5,6 +5,7 @@ Layout of ``DIR``::
     _uncertainty.json          the study's metadata (spec, design digest, versions)
     samples/                   the per-sample results, a parts folder like a sweep's:
         _sweep.json            the same metadata
+        _parts.sha256          SHA-256 of each part as written (checked like a sweep's parts)
         part-000000000000-000000000512.parquet   samples 0..511 (one row per sample and maneuver)
         .lock                  held (flock) by the process writing the study
     distribution.parquet, cdf.parquet, probabilities.parquet, sobol.parquet, morris.parquet,
@@ -31,6 +32,7 @@ from ..model.thesis_vehicle import thesis_defaults
 from ..sweeps.results import METADATA_KEY
 from ..sweeps.storage import (
     _PART,
+    CHECKSUMS,
     LOCK,
     MANIFEST,
     FolderScan,
@@ -41,6 +43,8 @@ from ..sweeps.storage import (
     _git_tree_modified,
     _package_version,
     _refuse_foreign_files,
+    checksum_problem,
+    read_checksums,
     read_manifest,
 )
 
@@ -81,8 +85,12 @@ def encode_samples_part(table, metadata_json):
     return sink.getvalue().to_pybytes()
 
 
-def check_samples_part(path, first, stop, metadata, schema):
-    """None if the part at ``path`` is complete and belongs to the study; else the problem."""
+def check_samples_part(path, first, stop, metadata, schema, sha256=None):
+    """None if the part at ``path`` is complete, intact and belongs to the study; else the problem.
+
+    ``sha256`` is the checksum recorded in ``samples/_parts.sha256`` when the part was
+    written (None: none recorded, and the part is redone), checked as a sweep's part's.
+    """
     try:
         parquet = pq.ParquetFile(path, page_checksum_verification=True)
         rows = parquet.metadata.num_rows
@@ -108,7 +116,8 @@ def check_samples_part(path, first, stop, metadata, schema):
         return f"unreadable sample ids ({err})"
     if not np.array_equal(ids, np.repeat(np.arange(first, stop), per_sample)):
         return "its sample ids do not match its name"
-    return None
+    # last, so that the checks above name what is wrong where they can
+    return checksum_problem(path, sha256)
 
 
 def scan_samples(path, metadata, schema):
@@ -117,9 +126,10 @@ def scan_samples(path, metadata, schema):
     scan = FolderScan(path, metadata)
     if not path.is_dir():
         return scan
+    checksums = read_checksums(path)
     end = 0
     for entry in sorted(path.iterdir()):
-        if entry.name in (MANIFEST, LOCK) or entry.name.startswith("_"):
+        if entry.name in (MANIFEST, CHECKSUMS, LOCK) or entry.name.startswith("_"):
             continue  # the folder's own files (the sweeps' storage may add more, such as checksums)
         match = _PART.match(entry.name)
         if not match:
@@ -131,7 +141,8 @@ def scan_samples(path, metadata, schema):
         elif part.first < end:
             part.problem = "overlaps an earlier part"
         else:
-            part.problem = check_samples_part(part.path, part.first, part.stop, metadata, schema)
+            part.sha256 = checksums.get(part.path.name)
+            part.problem = check_samples_part(part.path, part.first, part.stop, metadata, schema, part.sha256)
         if part.problem is None:
             scan.parts.append(part)
             end = part.stop
@@ -166,6 +177,7 @@ class SamplesFolder(SweepFolder):
         for leftover in scan.temporary + [part.path for part in scan.damaged]:
             leftover.unlink(missing_ok=True)
         self._write_atomically(self.path / MANIFEST, json.dumps(self.metadata, indent=1).encode())
+        self.write_checksums(scan.parts)
         return scan
 
     def write_manifest(self, target, metadata):
@@ -227,6 +239,11 @@ def load_samples(path, allow_partial=False):
     metadata = read_study_manifest(path)
     schema = pa.schema([(f.name, f.type) for f in _schema_of(metadata, path)])
     scan = scan_samples(path / SAMPLES, metadata, schema)
+    if scan.damaged and not allow_partial:
+        part = scan.damaged[0]
+        others = f" (and {len(scan.damaged) - 1} more damaged parts)" if len(scan.damaged) > 1 else ""
+        raise SweepFolderError(f"{part.path}: {part.problem}{others}; run the same spec again to redo it, "
+                               f"or pass allow_partial=True to read the intact parts")
     done = sum(part.n_rows for part in scan.parts)
     if done != metadata["n_samples"] and not allow_partial:
         raise SweepFolderError(f"{path} holds {done} of {metadata['n_samples']} samples; run the same spec "
