@@ -102,6 +102,11 @@ class StudyFolder:
     rerun leaves no stale file; a run that fails before writing anything keeps them)
     and starts a new ``_study.json``. Each ``path(name)`` lists its file there before
     it is written, so a run that stops half-way still knows its own files next time.
+
+    ``folder(name)`` claims a subfolder whose files another layer writes and checks (an
+    uncertainty study's folder, which resumes): listed as the study's in ``_study.json``
+    before anything is written there, its files are neither strangers nor deleted on a
+    rerun (that layer refuses or replaces them by its own rules).
     """
 
     def __init__(self, path, study, record):
@@ -109,6 +114,7 @@ class StudyFolder:
         self.study = study
         self.record = record
         self.files = []
+        self.folders = []
         if self.root.exists() and not self.root.is_dir():
             raise ValueError(f"--out {str(self.root)!r} is a file, not a folder")
         ancestor = next((p for p in self.root.absolute().parents if p.exists()), None)
@@ -147,7 +153,8 @@ class StudyFolder:
         elif manifest.exists():
             raise ValueError(f"--out {str(self.root)!r}: {MANIFEST} is not a file")
         own = set(earlier.get("files", []))
-        strangers = [name for name in present if name not in own]
+        folders = set(earlier.get("folders", []))
+        strangers = [name for name in present if name not in own and Path(name).parts[0] not in folders]
         if strangers:
             more = f" and {len(strangers) - 1} more" if len(strangers) > 1 else ""
             raise ValueError(f"--out {str(self.root)!r} holds {strangers[0]!r}{more}, which {self.study} "
@@ -156,7 +163,9 @@ class StudyFolder:
         return sorted(name for name in own if inside in (self.root / name).resolve().parents)
 
     def _write_manifest(self):
-        text = json.dumps({"study": self.study, "files": self.files, "provenance": self.record}, indent=1)
+        folders = {"folders": self.folders} if self.folders else {}
+        text = json.dumps({"study": self.study, "files": self.files, **folders, "provenance": self.record},
+                          indent=1)
         temporary = self.root / f".{MANIFEST}.tmp"
         temporary.write_text(text + "\n")
         os.replace(temporary, self.root / MANIFEST)
@@ -171,6 +180,19 @@ class StudyFolder:
             self.files.append(name)
             self._write_manifest()
         return target
+
+
+    def folder(self, name):
+        """The path of subfolder ``name`` (one level, e.g. "monte_carlo"), listed as this study's;
+        what is in it is left to the layer writing it."""
+        if Path(name).name != name or name in ("", ".", ".."):
+            raise ValueError(f"a study's subfolder is one name, got {name!r}")
+        if not self._started:
+            self._start()
+        if name not in self.folders:
+            self.folders.append(name)
+            self._write_manifest()
+        return self.root / name
 
 
 def format_rpm(value):

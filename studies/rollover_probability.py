@@ -11,10 +11,17 @@ the reason for its range), both through ``sweeper.uncertainty`` (the code path o
 - ``sobol/``: a Saltelli/Sobol' design, SALib's first-order and total indices with
   bootstrap CIs (parameters independent, as the indices assume).
 
-Writes ``summary.md`` (the answer in words, then both studies' tables), and keeps each
-study's folder (samples as Parquet, analysis tables, figures):
+Writes ``summary.md`` (the provenance, the answer in words, then both studies' tables), and
+keeps each study's folder (samples as Parquet, analysis tables, figures):
 ``monte_carlo/figures/critical_speed_cdf.png``, ``sobol/figures/sobol_indices.png``,
 ``sobol/figures/critical_speed_vs_most_influential.png``.
+
+The folder follows the study-folder rules (``studies.common.StudyFolder``, docs/envelope.md):
+``_study.json`` lists what the study wrote, with its provenance; a folder holding files
+it did not write is refused; a rerun replaces its own earlier outputs. Every analysis
+table (``monte_carlo/*.parquet``, ``sobol/sobol.parquet``) carries the provenance record
+in its Parquet footer (``sweeper.sweeps.provenance``); the samples parts carry their
+study's metadata, as a sweep's parts do.
 
 Run: ``python -m studies.rollover_probability --out DIR [--quick]`` (``--help`` for options).
 Rerunning into the same folder resumes (only missing samples are computed).
@@ -28,9 +35,13 @@ from pathlib import Path
 import pandas as pd
 
 from sweeper.model.thesis_vehicle import thesis_defaults
+from sweeper.sweeps.provenance import markdown_header, provenance
 from sweeper.uncertainty import run_uncertainty, uncertainty_spec
 from sweeper.uncertainty.analysis import describe_spec, most_influential
 
+from .common import StudyFolder
+
+STUDY = "studies.rollover_probability"
 _THESIS = thesis_defaults()
 
 DEFAULT_UNCERTAINTY = {
@@ -133,23 +144,33 @@ def main(argv=None):
         print(f"rollover_probability: error: {err}", file=sys.stderr)
         return 2
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    record = provenance(STUDY, study_arguments(args, monte_carlo, sobol), dt_s=monte_carlo.dt_s,
+                        overturn_roll_deg=monte_carlo.overturn_roll_deg)
     timings = {}
     reports = {}
-    for label, spec in (("monte_carlo", monte_carlo), ("sobol", sobol)):
-        started = time.perf_counter()
-        try:
-            reports[label] = run_uncertainty(spec, out / label, n_jobs=args.jobs, overwrite=args.overwrite)
-        except ValueError as err:
-            print(f"rollover_probability: error: {err}", file=sys.stderr)
-            return 2
-        timings[label] = time.perf_counter() - started
-    (out / "summary.md").write_text(summary(args, monte_carlo, sobol, out, reports, timings))
-    print((out / "summary.md").read_text().split("\n\n")[1])
+    try:
+        folder = StudyFolder(out, STUDY, record)
+        for label, spec in (("monte_carlo", monte_carlo), ("sobol", sobol)):
+            started = time.perf_counter()
+            reports[label] = run_uncertainty(spec, folder.folder(label), n_jobs=args.jobs,
+                                             overwrite=args.overwrite, record=record)
+            timings[label] = time.perf_counter() - started
+    except ValueError as err:
+        print(f"rollover_probability: error: {err}", file=sys.stderr)
+        return 2
+    text = summary(args, monte_carlo, sobol, out, reports, timings, record)
+    folder.path("summary.md").write_text(text)
+    print(text.split("\n\n")[2])
     return 0
 
 
-def summary(args, monte_carlo, sobol, out, reports, timings):
+def study_arguments(args, monte_carlo, sobol):
+    """The study's arguments for its provenance record (JSON-ready; the specs' in their folders)."""
+    return {"maneuver": args.maneuver, "speed_rpm": args.speed, "samples": monte_carlo.samples,
+            "sobol_n": sobol.samples, "seed": args.seed, "quick": args.quick, "jobs": args.jobs}
+
+
+def summary(args, monte_carlo, sobol, out, reports, timings, record):
     probabilities = pd.read_parquet(out / "monte_carlo" / "probabilities.parquet")
     indices = pd.read_parquet(out / "sobol" / "sobol.parquet")
     answer = []
@@ -162,6 +183,7 @@ def summary(args, monte_carlo, sobol, out, reports, timings):
                        f"{row['probability']:.3f} [{row['ci_low']:.3f}, {row['ci_high']:.3f}]")
         answer.append(f"P({words} at <= {args.speed:g} rpm in the {args.maneuver}) = {probability}; {influence}.")
     lines = ["# How likely is a rollover? The thesis vehicle under parameter uncertainty", "",
+             *markdown_header(record), "",
              "**" + "  \n".join(answer) + "**", "",
              f"Probabilities: {monte_carlo.samples} Monte Carlo samples, {monte_carlo.confidence:.0%} "
              f"Clopper-Pearson intervals. Indices: Sobol' design N = {sobol.samples} "
@@ -173,10 +195,8 @@ def summary(args, monte_carlo, sobol, out, reports, timings):
              f"{reports['sobol'].workers}.", "",
              "Figures: `monte_carlo/figures/critical_speed_cdf.png`, `sobol/figures/sobol_indices.png`, "
              "`sobol/figures/critical_speed_vs_most_influential.png`.", "",
-             "## Monte Carlo", "", *describe_spec(monte_carlo), "",
-             *(out / "monte_carlo" / "summary.md").read_text().split("\n")[len(describe_spec(monte_carlo)) + 3:],
-             "## Sobol' indices", "",
-             *(out / "sobol" / "summary.md").read_text().split("\n")[len(describe_spec(sobol)) + 3:]]
+             "## Monte Carlo", "", *describe_spec(monte_carlo), "", *reports["monte_carlo"].analysis.summary, "",
+             "## Sobol' indices", "", *reports["sobol"].analysis.summary]
     return "\n".join(lines) + "\n"
 
 

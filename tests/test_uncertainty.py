@@ -197,12 +197,22 @@ def test_the_spec_in_the_docs_reads(tmp_path):
     assert spec.correlation[0] == ("chassis_mass_lbm", "cg_height_above_axle_in")
 
 
-def test_rollover_probability_study_answers_in_words(tmp_path):
+@pytest.fixture(scope="module")
+def probability_run(tmp_path_factory):
+    """A quick run of the rollover_probability study; tests copy the folder to change it."""
+    from studies import rollover_probability
+
+    out = tmp_path_factory.mktemp("probability") / "study"
+    assert rollover_probability.main(["--out", str(out), "--quick", "--jobs", "2"]) == 0
+    return out
+
+
+def test_rollover_probability_study_answers_in_words(probability_run):
     from matplotlib.image import imread
 
     from studies import rollover_probability
 
-    assert rollover_probability.main(["--out", str(tmp_path), "--quick", "--jobs", "2"]) == 0
+    tmp_path = probability_run
     summary = (tmp_path / "summary.md").read_text()
     assert "P(lift-off at <= 450 rpm in the jturn) = " in summary and "most influential: `" in summary
     for figure in ("monte_carlo/figures/critical_speed_cdf.png", "sobol/figures/sobol_indices.png",
@@ -210,3 +220,94 @@ def test_rollover_probability_study_answers_in_words(tmp_path):
         assert imread(tmp_path / figure).shape[0] > 300
     for name, distribution in rollover_probability.DEFAULT_UNCERTAINTY.items():
         assert distribution["reason"], name
+
+
+def test_rollover_probability_outputs_carry_their_provenance(probability_run):
+    import json
+
+    from sweeper.sweeps.provenance import markdown_header, read_provenance
+
+    out = probability_run
+    manifest = json.loads((out / "_study.json").read_text())
+    record = manifest["provenance"]
+    assert manifest["study"] == record["made_by"] == "studies.rollover_probability"
+    assert manifest["files"] == ["summary.md"] and manifest["folders"] == ["monte_carlo", "sobol"]
+    assert record["arguments"] == {"maneuver": "jturn", "speed_rpm": 450.0, "samples": 32, "sobol_n": 8,
+                                   "seed": 2026, "quick": True, "jobs": 2}
+    tables = sorted(p.relative_to(out).as_posix() for p in out.rglob("*.parquet") if p.parent.name != "samples")
+    assert tables == ["monte_carlo/cdf.parquet", "monte_carlo/distribution.parquet",
+                      "monte_carlo/probabilities.parquet", "sobol/sobol.parquet"]
+    for name in tables:
+        assert read_provenance(out / name) == record, name
+        assert len(pd.read_parquet(out / name)) > 0
+    lines = (out / "summary.md").read_text().splitlines()
+    assert lines[2:6] == markdown_header(record) and lines[6] == ""
+    for study in ("monte_carlo", "sobol"):
+        assert (out / study / "summary.md").read_text().splitlines()[2:6] == markdown_header(record)
+
+
+def test_rollover_probability_refuses_a_folder_with_files_it_did_not_write(probability_run, tmp_path, capsys):
+    import json
+    import shutil
+
+    from studies import rollover_probability
+
+    (tmp_path / "someones.png").write_bytes(b"png")
+    assert rollover_probability.main(["--out", str(tmp_path), "--quick"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "holds 'someones.png', which studies.rollover_probability did not write" in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["someones.png"]
+    # an uncertainty study's folder by `sweeper uncertainty` (not listed by this study), another study's folder
+    bare = tmp_path / "bare"
+    shutil.copytree(probability_run / "monte_carlo", bare / "monte_carlo")
+    assert rollover_probability.main(["--out", str(bare), "--quick"]) == 2
+    assert "holds 'monte_carlo/_uncertainty.json' and " in capsys.readouterr().err
+    other = tmp_path / "other"
+    other.mkdir()
+    (other / "_study.json").write_text(json.dumps({"study": "studies.rollover_envelope", "files": []}))
+    assert rollover_probability.main(["--out", str(other), "--quick"]) == 2
+    assert "holds the outputs of 'studies.rollover_envelope', not 'studies.rollover_probability'" in \
+        capsys.readouterr().err
+    assert sorted(p.name for p in other.iterdir()) == ["_study.json"]
+
+
+def test_rollover_probability_rerun_resumes_and_replaces_its_own_outputs(probability_run, tmp_path):
+    import json
+    import shutil
+
+    from studies import rollover_probability
+    from sweeper.sweeps.provenance import read_provenance
+
+    out = tmp_path / "study"
+    shutil.copytree(probability_run, out)
+    # an earlier run's output this run does not write: listed, so it is the study's and is deleted
+    manifest = json.loads((out / "_study.json").read_text())
+    manifest["files"].append("figures/old.png")
+    (out / "_study.json").write_text(json.dumps(manifest))
+    (out / "figures").mkdir()
+    (out / "figures" / "old.png").write_bytes(b"old")
+    parts = {p: p.stat().st_ino for p in out.glob("*/samples/part-*.parquet")}
+    assert len(parts) >= 2
+    assert rollover_probability.main(["--out", str(out), "--quick", "--jobs", "1"]) == 0
+    assert not (out / "figures").exists()
+    assert {p: p.stat().st_ino for p in out.glob("*/samples/part-*.parquet")} == parts, "samples were redone"
+    record = json.loads((out / "_study.json").read_text())["provenance"]
+    assert record["arguments"]["jobs"] == 1 and read_provenance(out / "sobol" / "sobol.parquet") == record
+    assert (out / "summary.md").read_text().count("made by: `studies.rollover_probability`") == 1
+
+
+def test_sweeper_uncertainty_outputs_carry_their_provenance(tmp_path):
+    from sweeper.sweeps.provenance import markdown_header, read_provenance
+
+    spec = uncertainty_spec({"cg_height_above_axle_in": {"distribution": "uniform", "low": 8.0, "high": 12.0}},
+                            samples=16, seed=3, events=("liftoff",), name="tiny")
+    out = tmp_path / "study"
+    run_uncertainty(spec, out, n_jobs=1, progress=False, figures=False)
+    record = read_provenance(out / "probabilities.parquet")
+    assert record["made_by"] == "sweeper uncertainty" and record["arguments"]["name"] == "tiny"
+    assert record["arguments"]["spec_hash"] == load_samples(out)[1]["spec_hash"]
+    assert record["model_variant"] == "thesis" and record["dt_s"] == spec.dt_s
+    for name in ("distribution", "cdf"):
+        assert read_provenance(out / f"{name}.parquet") == record
+    lines = (out / "summary.md").read_text().splitlines()
+    assert lines[0] == "# Uncertainty study `tiny`" and lines[2:6] == markdown_header(record)

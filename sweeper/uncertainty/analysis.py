@@ -47,6 +47,7 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
+from ..sweeps.provenance import markdown_header, provenance, write_parquet
 from .responses import response_named
 from .sampling import salib_problem
 from .storage import load_samples
@@ -75,19 +76,34 @@ def analyse(spec, frame, design):
     return morris_screening(spec, quantities, design)
 
 
-def analyse_folder(out, spec, design, figures=True):
-    """Analyse the samples in the study folder ``out``; write the tables, summary.md and figures."""
+def analyse_folder(out, spec, design, figures=True, record=None):
+    """Analyse the samples in the study folder ``out``; write the tables, summary.md and figures.
+
+    Every table carries the provenance ``record`` in its Parquet footer
+    (``sweeper.sweeps.provenance``; default: ``study_provenance(spec, metadata)``, made by
+    ``sweeper uncertainty``) and summary.md starts with it.
+    """
     frame, metadata = load_samples(out)
+    record = record or study_provenance(spec, metadata)
     result = analyse(spec, frame, design)
     for name, table in result.tables.items():
-        table.to_parquet(out / f"{name}.parquet", index=False)
-    lines = [f"# Uncertainty study `{spec.name}`", "", *describe_spec(spec, metadata), "", *result.summary]
+        write_parquet(table, out / f"{name}.parquet", record)
+    lines = [f"# Uncertainty study `{spec.name}`", "", *markdown_header(record), "",
+             *describe_spec(spec, metadata), "", *result.summary]
     (out / "summary.md").write_text("\n".join(lines) + "\n")
     if figures:
         from .plots import study_figures
 
         study_figures(out / "figures", spec, frame, result)
     return result
+
+
+def study_provenance(spec, metadata, made_by="sweeper uncertainty"):
+    """The provenance record of a study's analysis outputs (the full spec is in ``_uncertainty.json``)."""
+    arguments = {"name": spec.name, "method": spec.method, "samples": spec.samples, "seed": spec.seed,
+                 "n_samples": metadata["n_samples"], "spec_hash": metadata["spec_hash"]}
+    return provenance(made_by, arguments, model=metadata["model_variant"], integrator=metadata["integrator"],
+                      dt_s=spec.dt_s, overturn_roll_deg=spec.overturn_roll_deg)
 
 
 def describe_spec(spec, metadata=None):

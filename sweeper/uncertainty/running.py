@@ -110,14 +110,15 @@ def prepare(spec):
 
 
 def run_uncertainty(spec, out, *, n_jobs=None, backend="loky", scheduler=None, progress=None,
-                    overwrite=False, analyse=True, figures=True, compute=compute_samples):
+                    overwrite=False, analyse=True, figures=True, record=None, compute=compute_samples):
     """Run ``spec`` into the folder ``out``, computing only the samples not already there.
 
     Everything (spec, design, every sample's parameters, the folder, the backend) is
     checked before anything is written. Complete chunks stay on disk if the run is
     interrupted; running again finishes the study with exactly the table an
     uninterrupted run writes. Then (``analyse``) the Monte Carlo or SALib analysis is
-    written beside the samples (``sweeper.uncertainty.analysis``).
+    written beside the samples (``sweeper.uncertainty.analysis``), each table carrying the
+    provenance ``record`` in its footer (default: made by ``sweeper uncertainty``).
 
     Returns
     -------
@@ -159,7 +160,7 @@ def run_uncertainty(spec, out, *, n_jobs=None, backend="loky", scheduler=None, p
         if analyse:
             from .analysis import analyse_folder
 
-            result = analyse_folder(out, spec, design, figures=figures)
+            result = analyse_folder(out, spec, design, figures=figures, record=record)
     frame, _ = load_samples(out)
     n_rollouts = int(frame["n_rollouts"].sum()) if "n_rollouts" in frame else 0
     return UncertaintyReport(out, design.n_samples, design.n_samples - scan.n_done, scan.n_done,
