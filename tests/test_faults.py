@@ -37,9 +37,16 @@ def alive(process):
         return False
 
 
+LONG_SPEC = SPEC.replace("chassis_mass_lbm = [55.0, 60.0]",
+                        "chassis_mass_lbm = [50.0, 52.5, 55.0, 57.5, 60.0, 62.5, 65.0, 67.5]")
+"""SPEC with 4x the rollouts (6,400, 400 parts): the sweep must outlive the 3-part mark by
+far more than a loaded machine's scheduling delays."""
+assert LONG_SPEC != SPEC
+
+
 def test_ctrl_c_stops_with_one_line_and_status_130_keeping_parts(tmp_path):
     spec = tmp_path / "spec.toml"
-    spec.write_text(SPEC)
+    spec.write_text(LONG_SPEC)
     out = tmp_path / "results"
     process = start_run(spec, out, jobs=2)
     wait_for(lambda: len(parts(out)) >= 3 or process.poll() is not None, 120, "three parts")
@@ -56,7 +63,7 @@ def test_ctrl_c_stops_with_one_line_and_status_130_keeping_parts(tmp_path):
     _, stderr = resumed.communicate(timeout=120)
     assert resumed.returncode == 0, stderr.decode()
     assert {name: (out / name).stat().st_ino for name in kept} == kept
-    assert len(load_results(out)[0]) == 1600
+    assert len(load_results(out)[0]) == 6400
 
 
 def test_workers_exit_when_their_parent_is_killed(tmp_path):
