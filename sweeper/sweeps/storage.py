@@ -355,16 +355,28 @@ class SweepFolder:
             self.close()
             raise
 
+    KIND = "sweep"
+    """What the folder holds, as its refusals name it."""
+    FOREIGN_PROBLEMS = ("belongs to another spec", "was computed by other kernel sources")
+    """Part problems that mean the parts are another run's, not damage to redo."""
+
+    def _scan(self):
+        """The parts already in the folder (a subclass checks its own kind of part)."""
+        return scan_folder(self.path, self.metadata)
+
+    def _refusal_message(self, previous):
+        """Why the folder's earlier manifest ``previous`` refuses this run."""
+        return _refusal(self.path, previous, self.metadata)
+
     def _prepare(self, overwrite):
         _refuse_foreign_files(self.path)
-        scan = scan_folder(self.path, self.metadata)
+        scan = self._scan()
         previous = read_manifest(self.path)
         if previous is not None and _identity(previous) != _identity(self.metadata) and not overwrite:
-            raise SweepFolderError(_refusal(self.path, previous, self.metadata))
+            raise SweepFolderError(self._refusal_message(previous))
         if previous is None and scan.damaged and not overwrite:
-            kinds = {part.problem for part in scan.damaged}
-            if kinds & {"belongs to another spec", "was computed by other kernel sources"}:
-                raise SweepFolderError(f"{self.path} holds parts of another sweep; use --overwrite "
+            if {part.problem for part in scan.damaged} & set(self.FOREIGN_PROBLEMS):
+                raise SweepFolderError(f"{self.path} holds parts of another {self.KIND}; use --overwrite "
                                        f"to replace them or choose another folder")
         if overwrite:
             for part in scan.parts + scan.damaged:

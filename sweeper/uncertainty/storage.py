@@ -42,10 +42,8 @@ from ..sweeps.storage import (
     _git_commit,
     _git_tree_modified,
     _package_version,
-    _refuse_foreign_files,
     checksum_problem,
     read_checksums,
-    read_manifest,
 )
 
 FORMAT = "rollover-sweeper-uncertainty/1"
@@ -159,26 +157,14 @@ class SamplesFolder(SweepFolder):
         self.schema = schema
         super().__init__(path, metadata, overwrite)
 
-    def _prepare(self, overwrite):
-        _refuse_foreign_files(self.path)
-        previous = read_manifest(self.path)
-        if previous is not None and _identity(previous) != _identity(self.metadata) and not overwrite:
-            raise SweepFolderError(refusal(self.path.parent, previous, self.metadata))
-        scan = scan_samples(self.path, self.metadata, self.schema)
-        if previous is None and not overwrite and any(
-                p.problem in ("belongs to another study", "was computed by other kernel sources")
-                for p in scan.damaged):
-            raise SweepFolderError(f"{self.path} holds parts of another study; use --overwrite to "
-                                   f"replace them or choose another folder")
-        if overwrite:
-            for part in scan.parts + scan.damaged:
-                part.path.unlink()
-            scan.parts, scan.damaged = [], []
-        for leftover in scan.temporary + [part.path for part in scan.damaged]:
-            leftover.unlink(missing_ok=True)
-        self._write_atomically(self.path / MANIFEST, json.dumps(self.metadata, indent=1).encode())
-        self.write_checksums(scan.parts)
-        return scan
+    KIND = "study"
+    FOREIGN_PROBLEMS = ("belongs to another study", "was computed by other kernel sources")
+
+    def _scan(self):
+        return scan_samples(self.path, self.metadata, self.schema)
+
+    def _refusal_message(self, previous):
+        return refusal(self.path.parent, previous, self.metadata)
 
     def write_manifest(self, target, metadata):
         """Write a JSON file atomically (the study's ``_uncertainty.json``)."""
