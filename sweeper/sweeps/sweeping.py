@@ -286,19 +286,32 @@ def _fit(workers, n_jobs, n_chunks):
 
 
 def _compute(table, metadata, ranges, workers, on_result, bar, saved):
-    in_flight = {}
     stored_metadata = metadata_json(metadata)
 
     def tasks():
         for first, stop in ranges:
             inputs = table.inputs(first, stop)
-            in_flight[first] = f"{first}..{stop - 1}"
             yield ChunkTask(first, stop, table.packed(inputs), inputs.maneuver_code, table.plan_names,
                             table.dt_s, table.overturn_roll_deg, workers.n_threads, kernels.SOURCES_DIGEST,
                             stored_metadata)
 
+    compute_chunks(compute_chunk, tasks(), workers, on_result, bar, saved, "rollouts")
+
+
+def compute_chunks(compute, tasks, workers, on_result, bar, saved, what):
+    """Run chunk tasks (each with ``first`` and ``stop``) on the workers, handing each result
+    to ``on_result`` as it arrives. A failed chunk or a lost worker is raised as one
+    ChunkFailed / WorkerDied line naming the unfinished chunks (of ``what``, e.g.
+    "rollouts") and ``saved``, what was kept."""
+    in_flight = {}
+
+    def dispatched():
+        for task in tasks:
+            in_flight[task.first] = f"{task.first}..{task.stop - 1}"
+            yield task
+
     try:
-        for result in map_unordered(compute_chunk, tasks(), workers):
+        for result in map_unordered(compute, dispatched(), workers):
             on_result(result)
             in_flight.pop(result.first, None)
             bar.advance(result.stop - result.first)
@@ -306,11 +319,11 @@ def _compute(table, metadata, ranges, workers, on_result, bar, saved):
         raise ChunkFailed(f"{err}; {saved}") from err
     except WorkersLost as err:
         chunks = ", ".join(in_flight.values()) or "none dispatched"
-        raise WorkerDied(f"{err}, with the chunks of rollouts {chunks} unfinished; {saved}") from err
+        raise WorkerDied(f"{err}, with the chunks of {what} {chunks} unfinished; {saved}") from err
     except Exception as err:
         if type(err).__name__ not in _WORKER_DEATHS:
             raise
         chunks = ", ".join(in_flight.values()) or "none dispatched"
         cause = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
         raise WorkerDied(f"a worker process died ({cause}) while computing one of the chunks of "
-                         f"rollouts {chunks}; {saved}") from err
+                         f"{what} {chunks}; {saved}") from err

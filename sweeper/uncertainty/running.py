@@ -21,11 +21,11 @@ from tqdm import tqdm
 
 import kernels
 
-from ..run.parallel import map_unordered, warm_kernel
+from ..run.parallel import warm_kernel
 from ..run.progress import progress_enabled
 from ..sweeps.chunks import ChunkFailed
 from ..sweeps.storage import metadata_json, missing_ranges
-from ..sweeps.sweeping import _WORKER_DEATHS, WorkerDied, _check_backend, _fit, _parallelism, chunk_ranges
+from ..sweeps.sweeping import _check_backend, _fit, _parallelism, chunk_ranges, compute_chunks
 from .responses import response_named
 from .sampling import draw_design
 from .storage import (
@@ -201,29 +201,10 @@ def chunk_size(spec, n_samples, n_cores):
 
 
 def run_chunks(spec, design, metadata, ranges, workers, on_result, bar, saved, compute=compute_samples):
-    in_flight = {}
     stored = metadata_json(metadata)
-
-    def tasks():
-        for first, stop in ranges:
-            in_flight[first] = f"{first}..{stop - 1}"
-            yield SamplesTask(first, stop, design.values[first:stop], spec, workers.n_threads,
-                              kernels.SOURCES_DIGEST, stored)
-
-    try:
-        for result in map_unordered(compute, tasks(), workers):
-            on_result(result)
-            in_flight.pop(result.first, None)
-            bar.advance(result.stop - result.first)
-    except ChunkFailed as err:
-        raise ChunkFailed(f"{err}; {saved}") from err
-    except Exception as err:
-        if type(err).__name__ not in _WORKER_DEATHS:
-            raise
-        chunks = ", ".join(in_flight.values()) or "none dispatched"
-        cause = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
-        raise WorkerDied(f"a worker process died ({cause}) while computing one of the chunks of "
-                         f"samples {chunks}; {saved}") from err
+    tasks = (SamplesTask(first, stop, design.values[first:stop], spec, workers.n_threads,
+                         kernels.SOURCES_DIGEST, stored) for first, stop in ranges)
+    compute_chunks(compute, tasks, workers, on_result, bar, saved, "samples")
 
 
 class SamplesProgress:
