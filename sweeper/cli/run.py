@@ -4,11 +4,11 @@ import argparse
 import dataclasses
 import sys
 
-from ..run.parallel import BACKENDS, available_cores
 from ..run.progress import progress_enabled
 from ..sweeps.chunks import ChunkFailed
 from ..sweeps.spec import check_settings, read_spec
 from ..sweeps.sweeping import WorkerDied, run_sweep
+from .common import add_parallel_options
 
 HELP = "run a sweep spec (TOML) into a Parquet results folder; rerun to resume"
 
@@ -33,14 +33,7 @@ def add_parser(subparsers):
                         help="the sweep spec, e.g. studies/example_sweep.toml")
     parser.add_argument("--out", required=True, metavar="DIR",
                         help="results folder (created if missing), e.g. --out results/example")
-    parser.add_argument("--jobs", type=int, default=None, metavar="N",
-                        help=f"cores to use with loky: workers x Numba threads = N "
-                             f"(default: all {available_cores()} available), e.g. --jobs 2")
-    parser.add_argument("--backend", choices=BACKENDS, default="loky",
-                        help="loky: processes on this machine (default); dask: a dask.distributed "
-                             "cluster, needs --scheduler and `pip install 'rollover-sweeper[dask]'`")
-    parser.add_argument("--scheduler", metavar="ADDRESS",
-                        help="Dask scheduler address for --backend dask, e.g. tcp://10.0.0.5:8786")
+    add_parallel_options(parser)
     parser.add_argument("--chunk-size", type=int, default=None, metavar="N",
                         help="rollouts per kernel batch and per part file, overriding the spec's "
                              "chunk_size (results do not depend on it), e.g. --chunk-size 1024")

@@ -4,12 +4,12 @@ import argparse
 import dataclasses
 import sys
 
-from ..run.parallel import BACKENDS, available_cores
 from ..run.progress import progress_enabled
 from ..sweeps.chunks import ChunkFailed
 from ..sweeps.sweeping import WorkerDied
 from ..uncertainty.running import run_uncertainty
 from ..uncertainty.spec import read_uncertainty_spec, uncertainty_spec
+from .common import add_parallel_options
 
 HELP = ("Monte Carlo, Sobol' or Morris study of the critical speeds under uncertain parameters "
         "(TOML spec) into a folder; rerun to resume")
@@ -33,12 +33,7 @@ def add_parser(subparsers):
     parser.add_argument("spec", metavar="SPEC.toml", help="the uncertainty spec (docs/uncertainty.md)")
     parser.add_argument("--out", required=True, metavar="DIR",
                         help="study folder (created if missing), e.g. --out results/probability")
-    parser.add_argument("--jobs", type=int, default=None, metavar="N",
-                        help=f"cores to use with loky: workers x Numba threads = N "
-                             f"(default: all {available_cores()} available)")
-    parser.add_argument("--backend", choices=BACKENDS, default="loky",
-                        help="loky: processes on this machine (default); dask: a dask.distributed cluster")
-    parser.add_argument("--scheduler", metavar="ADDRESS", help="Dask scheduler address for --backend dask")
+    add_parallel_options(parser)
     parser.add_argument("--chunk-size", type=int, default=None, metavar="N",
                         help="samples per task and per part file, overriding the spec's (results do not "
                              "depend on it)")
