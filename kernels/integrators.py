@@ -92,6 +92,17 @@ def _set_stage_time(W, dt_s, fraction):
 
 
 @njit(inline="always", **FAST)
+def _middle_stage(W, n_states, step_s):
+    """RK4's k2 or k3 (in RATE): add 2 k to the weighted sum; the next stage's state is
+    start + step_s * k."""
+    for l in range(LANES):
+        for i in range(n_states):
+            k = W[(RATE + i) * LANES + l]
+            W[(STAGE_SUM + i) * LANES + l] += 2.0 * k
+            W[(STATE + i) * LANES + l] = W[(STAGE_START + i) * LANES + l] + step_s * k
+
+
+@njit(inline="always", **FAST)
 def rk4_step(W, W_bits, dt_s, model, refused, segment, vehicles, plan_times_s, plan_left,
              plan_right, plan_rows, peak):
     """Classic Runge-Kutta, order 4: stages at t, t + dt/2 (twice) and t + dt."""
@@ -107,17 +118,9 @@ def rk4_step(W, W_bits, dt_s, model, refused, segment, vehicles, plan_times_s, p
     _set_stage_time(W, dt_s, 0.5)
     advance_segments(W, segment, vehicles, plan_times_s, plan_left, plan_right, plan_rows, peak)
     derivative(W, model)
-    for l in range(LANES):
-        for i in range(n_states):
-            k2 = W[(RATE + i) * LANES + l]
-            W[(STAGE_SUM + i) * LANES + l] += 2.0 * k2
-            W[(STATE + i) * LANES + l] = W[(STAGE_START + i) * LANES + l] + half * k2
+    _middle_stage(W, n_states, half)  # k2: the next stage from t + dt/2
     derivative(W, model)
-    for l in range(LANES):
-        for i in range(n_states):
-            k3 = W[(RATE + i) * LANES + l]
-            W[(STAGE_SUM + i) * LANES + l] += 2.0 * k3
-            W[(STATE + i) * LANES + l] = W[(STAGE_START + i) * LANES + l] + dt_s * k3
+    _middle_stage(W, n_states, dt_s)  # k3: the last stage from t + dt
     _set_stage_time(W, dt_s, 1.0)
     advance_segments(W, segment, vehicles, plan_times_s, plan_left, plan_right, plan_rows, peak)
     derivative(W, model)
