@@ -356,16 +356,6 @@ def _probe_frame(configurations, rounds):
     return probes
 
 
-def _without_event(probe, event):
-    """What a probe that did not show ``event`` did instead, as ``interrupted_by`` says it."""
-    if probe["status"] == "diverged":
-        return "divergence"
-    for other in TERMINAL_EVENTS:
-        if other != event and pd.notna(probe[f"{other}_seen"]) and bool(probe[f"{other}_seen"]):
-            return other
-    return "plan end"
-
-
 def _transition_frame(probes, events, n_max_rpm):
     """Every change of an event's presence between neighbouring probed throttles of a configuration.
 
@@ -398,7 +388,8 @@ def _transition_frame(probes, events, n_max_rpm):
 
 
 def _statuses_without(probes, event):
-    """``_without_event`` of each probe (row) that did not show ``event``, vectorized."""
+    """What each probe (row) that did not show ``event`` did instead, as ``interrupted_by``
+    says it: "divergence", the first other terminal event it showed, or "plan end"."""
     result = np.full(len(probes), "plan end", dtype=object)
     decided = np.zeros(len(probes), dtype=bool)
     diverged = (probes["status"] == "diverged").to_numpy()
