@@ -275,6 +275,11 @@ def _assemble(W, l):
     W[OUTPUT.lateral_accel_ips2 * LANES + l] = -spsi * xdd + cpsi * ydd
     W[OUTPUT.forward_speed_ips * LANES + l] = cpsi * xd + spsi * yd
     W[OUTPUT.ground_speed_ips * LANES + l] = math.sqrt(xd * xd + yd * yd)
+    zd = W[Y.zd_ips * LANES + l]
+    W[OUTPUT.speed_ips * LANES + l] = math.sqrt(xd * xd + yd * yd + zd * zd)
+    wx, wy, wz = W[Y.wx_rad_per_s * LANES + l], W[Y.wy_rad_per_s * LANES + l], W[Y.wz_rad_per_s * LANES + l]
+    W[OUTPUT.angular_speed_rad_per_s * LANES + l] = math.sqrt(wx * wx + wy * wy + wz * wz)
+    W[OUTPUT.upright_cos * LANES + l] = a33
     W[OUTPUT.roll_rad * LANES + l] = W[Y.roll_rad * LANES + l]
     W[OUTPUT.pitch_rad * LANES + l] = W[Y.pitch_rad * LANES + l]
     W[OUTPUT.left_wheel_speed_rad_per_s * LANES + l] = thd_l
@@ -287,8 +292,8 @@ def derivative_block(W):
 
     Writes the 16 rates into rows YD, and into rows OUTPUT the throttles, motor torques
     (in*lbf), tire normal forces (lbf, positive pushing the vehicle up), contact flags,
-    roll and pitch (rad), wheel speeds (rad/s), forward and ground speed (in/s) and
-    lateral acceleration (in/s^2).
+    roll and pitch (rad), wheel speeds (rad/s), forward, ground and 3-D speed (in/s),
+    lateral acceleration (in/s^2), angular speed (rad/s) and the upright cosine.
     """
     for angle in range(3):  # one inlined sine/cosine for the three Euler angles
         for l in range(LANES):
