@@ -19,7 +19,7 @@ def _sources_digest():
     digest = hashlib.sha256()
     root = Path(__file__).parent
     for path in sorted(root.rglob("*.py")):
-        if path.name == "reference.py":  # plain NumPy, nothing jitted
+        if path.name.startswith("reference"):  # plain NumPy, nothing jitted
             continue
         digest.update(str(path.relative_to(root)).encode())
         digest.update(path.read_bytes())

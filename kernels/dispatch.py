@@ -28,6 +28,10 @@ def position_rates(W, model):
     """Rates of the position states from the current velocities."""
 
 
+def project(W, refused, model):
+    """Put every lane that stepped back on the variant's state manifold."""
+
+
 def init_variant_lane(W, l, params_row, model):
     """Parameters, derived constants and initial state of lane l."""
 
@@ -57,6 +61,18 @@ def _position_rates(W, model):
 
     def impl(W, model):
         kernel(W)
+    return impl
+
+
+@overload(project, inline="always")
+def _project(W, refused, model):
+    entry = _literal(model, "model")
+    if entry is None:
+        return None
+    kernel = entry.project
+
+    def impl(W, refused, model):
+        kernel(W, refused)
     return impl
 
 

@@ -20,7 +20,7 @@ import numba
 import numpy as np
 from numba import njit, types
 
-from .dispatch import derivative, init_variant_lane, variant_sizes
+from .dispatch import derivative, init_variant_lane, project, variant_sizes
 from .events import event_stops, finish_summary, record_events, reset_summary
 from .flags import EXACT, FAST
 from .integrators import integrator, integrator_step
@@ -191,6 +191,7 @@ def _run_chunk(model, integrator, first, stop, stride, params, plan_times_s, pla
             _record_trajectories(W, vehicles, record_every, n_states, traj, traj_rows)
         integrator_step(W, W_bits, dt_s, model, integrator, refused, segment, vehicles,
                         plan_times_s, plan_left, plan_right, plan_rows, peak)
+        project(W, refused, model)
         _commit(W, dt_s, refused)
         finishing = False
         for l in range(LANES):

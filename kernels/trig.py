@@ -62,3 +62,42 @@ def sin_cos(x):
     sin_x = s if quadrant == 0.0 else (c if quadrant == 1.0 else (-s if quadrant == 2.0 else -c))
     cos_x = c if quadrant == 0.0 else (-s if quadrant == 1.0 else (-c if quadrant == 2.0 else s))
     return sin_x, cos_x
+
+
+# Cephes atan (Moshier, 1984-2000): atan(x) = x + x z P(z)/Q(z), z = x^2, for |x| <= 0.66
+_AT_P0 = -8.750608600031904122785e-01
+_AT_P1 = -1.615753718733365076637e+01
+_AT_P2 = -7.500855792314704667340e+01
+_AT_P3 = -1.228866684490136173410e+02
+_AT_P4 = -6.485021904942025371773e+01
+_AT_Q0 = 2.485846490142306297962e+01
+_AT_Q1 = 1.650270098316988542046e+02
+_AT_Q2 = 4.328810604912902668951e+02
+_AT_Q3 = 4.853903996359136964868e+02
+_AT_Q4 = 1.945506571482613964425e+02
+_PIO4 = 7.85398163397448309616e-01
+_PIO2 = 1.57079632679489661923e+00
+_PI = 3.14159265358979323846e+00
+_MOREBITS = 6.123233995736765886130e-17  # pi/2 - its double
+
+
+@njit(inline="always", **FAST)
+def atan2(y, x):
+    """Angle of (x, y) in (-pi, pi], rad; 0 for (0, 0). Branch-free (selects), within a
+    few ulp of the correctly rounded result, and never divides by zero or forms an
+    infinity (the kernels are compiled assuming finite arithmetic)."""
+    ax = abs(x)
+    ay = abs(y)
+    big = ax if ax > ay else ay
+    small = ay if ax > ay else ax
+    a = small / (big if big > 0.0 else 1.0)  # in [0, 1]
+    upper = a > 0.66
+    t = (a - 1.0) / (a + 1.0) if upper else a  # |t| <= 0.66
+    z = t * t
+    p = (((_AT_P0 * z + _AT_P1) * z + _AT_P2) * z + _AT_P3) * z + _AT_P4
+    q = ((((z + _AT_Q0) * z + _AT_Q1) * z + _AT_Q2) * z + _AT_Q3) * z + _AT_Q4
+    r = t + t * z * p / q
+    r = (_PIO4 + 0.5 * _MOREBITS) + r if upper else r  # atan(a) in [0, pi/4]
+    r = (_PIO2 - r) + _MOREBITS if ay > ax else r  # atan(|y| / |x|) in [0, pi/2]
+    r = (_PI - r) + 2.0 * _MOREBITS if x < 0.0 else r
+    return -r if y < 0.0 else r

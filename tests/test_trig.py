@@ -70,3 +70,33 @@ def test_exact_for_tiny_angles():
     sin_x, cos_x = sin_cos_of_array(x)
     np.testing.assert_array_equal(sin_x, x)
     np.testing.assert_array_equal(cos_x, 1.0)
+
+
+# ---- atan2 ---------------------------------------------------------------------------
+
+from kernels.trig import atan2  # noqa: E402
+
+
+@njit
+def atan2_of_arrays(y, x):
+    out = np.empty_like(y)
+    for i in range(y.size):
+        out[i] = atan2(y[i], x[i])
+    return out
+
+
+def test_atan2_within_two_ulp_of_libm_on_every_quadrant_and_axis():
+    """The reported roll and pitch of the quaternion variant come from this atan2; the
+    NumPy reference uses libm's. Two ulp of an angle up to pi is 9e-16 rad."""
+    rng = np.random.default_rng(2024)
+    angle = rng.uniform(-math.pi, math.pi, 200_000)
+    radius = 10.0 ** rng.uniform(-6, 3, angle.size)
+    y, x = radius * np.sin(angle), radius * np.cos(angle)
+    axes = np.array([0.0, 1.0, -1.0, 0.5, -2.0])
+    y = np.concatenate([y, np.repeat(axes, axes.size)])
+    x = np.concatenate([x, np.tile(axes, axes.size)])
+    ours = atan2_of_arrays(y, x)
+    libm = np.array([math.atan2(a, b) for a, b in zip(y, x)])
+    ulps = np.abs(ours - libm) / np.spacing(np.maximum(np.abs(libm), 1e-300))
+    assert ulps.max() <= 2.0, (ulps.max(), y[ulps.argmax()], x[ulps.argmax()])
+    assert atan2_of_arrays(np.array([0.0]), np.array([0.0]))[0] == 0.0

@@ -1,17 +1,19 @@
 """Model variants: a registry of named models the driver can step.
 
 A variant is its parameters (``Parameter``: name with unit, default, source, range),
-its states, its work-array rows, and three kernels over a lane block:
+its states, its work-array rows, and four kernels over a lane block:
 ``derivative(W)`` (state rates and the ``layout.OUTPUT`` rows the event rules read,
 at the stage time), ``position_rates(W)`` (the rates of the position states from
-the current velocities, for semi-implicit Euler) and ``init_lane(W, l, params_row)``.
+the current velocities, for semi-implicit Euler), ``project(W, refused)`` (puts the
+state of every lane that stepped back on its manifold after a step, such as a
+quaternion to unit length; nothing for most variants) and ``init_lane(W, l, params_row)``.
 Adding a variant is a new subpackage and one entry in ``VARIANTS``.
 """
 
 from dataclasses import dataclass
 
 from ..layout import MAX_STATES, result_names, trajectory_names
-from . import thesis
+from . import physical, thesis
 from .parameter import Parameter
 
 
@@ -29,6 +31,7 @@ class ModelVariant:
     default_integrator: str
     derivative: object
     position_rates: object
+    project: object
     init_lane: object
     check_parameters: object
     """Python (params dict, where) -> None; raises ValueError on a combination of
@@ -64,8 +67,20 @@ VARIANTS = {
         parameters=thesis.PARAMETERS, state_names=thesis.STATE_NAMES,
         n_positions=thesis.N_POSITIONS, n_rows=thesis.N_ROWS, default_integrator="euler",
         derivative=thesis.derivative_block, position_rates=thesis.position_rates_block,
-        init_lane=thesis.init_lane, check_parameters=thesis.check_parameters),
+        project=thesis.project_block, init_lane=thesis.init_lane,
+        check_parameters=thesis.check_parameters),
 }
+for _code, (_name, _attitude, _text) in enumerate((
+        ("physical", "quaternion", "stays a vehicle through a rollover; attitude a unit quaternion"),
+        ("physical_euler_angles", "euler_angles",
+         "`physical` with the listing's z-y-x Euler angles (singular at +-90 deg pitch)")), start=1):
+    _kernels = physical.kernels(_attitude)
+    VARIANTS[_name] = ModelVariant(
+        name=_name, code=_code, description=_text, parameters=physical.PARAMETERS,
+        state_names=physical.state_names(_attitude), n_positions=9 if _attitude == "quaternion" else 8,
+        n_rows=physical.N_ROWS, default_integrator="rk4", derivative=_kernels["derivative"],
+        position_rates=_kernels["position_rates"], project=_kernels["project"],
+        init_lane=_kernels["init_lane"], check_parameters=physical.check_parameters)
 """Variant name -> ModelVariant. ``code`` is the variant's position here."""
 
 BY_CODE = {variant.code: variant for variant in VARIANTS.values()}

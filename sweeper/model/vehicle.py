@@ -37,7 +37,10 @@ def vehicle_parameters(overrides=None, where="", model=DEFAULT_MODEL):
         if alias in overrides and target in overrides:
             raise ValueError(f"parameters {alias!r} and {target!r} set the same quantity; "
                              f"give one of them{suffix}")
+    by_name = {p.name: p for p in variant(model).parameters}
     for name, value in overrides.items():
+        if name in by_name:
+            value = by_name[name].code_of(value, where)  # an option's choice by name
         try:
             value = float(value)
         except (TypeError, ValueError):

@@ -326,3 +326,8 @@ def position_rates_block(W):
         W[YD.yaw_rad * LANES + l] = (sphi * inv_cth) * wy + (cphi * inv_cth) * wz
         W[YD.thL_rad * LANES + l] = W[Y.thdL_rad_per_s * LANES + l]
         W[YD.thR_rad * LANES + l] = W[Y.thdR_rad_per_s * LANES + l]
+
+
+@njit(inline="always", **FAST)
+def project_block(W, refused):
+    """Nothing to project: Euler angles have no constraint."""

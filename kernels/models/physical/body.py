@@ -1,0 +1,372 @@
+"""Rigid-body derivative of the `physical` variants (docs/physical.md).
+
+``build(attitude)`` compiles the kernels of one attitude ("quaternion" or
+"euler_angles"): the two share every line but the attitude's and the rows after it.
+The functions below are plain Python; ``build`` gives each attitude its own copy of
+them, whose module constants (``QUATERNION``, the state rows) are that attitude's, and
+compiles the copies (Numba cannot inline closures, so the copies are functions with
+their own globals rather than closures).
+A block's derivative is lane loops like the listing's: the kinematics, the six tires
+(one loop per tire), the hull (only in blocks where some corner may touch the
+ground), then the sums, the motors and the accelerations.
+"""
+
+import math
+from types import FunctionType
+
+from numba import njit
+
+from ...flags import FAST
+from ...layout import CONTROL, LANES, OUTPUT
+from ...throttle import throttle_at
+from ..thesis.motor import motor_torque
+from .attitude import euler_matrix, euler_rates, quaternion_matrix, quaternion_rates, reported_roll_pitch
+from .hull import hull_forces, lowest_corner_height
+from .layout import (
+    ATTITUDE,
+    ATTITUDE_RATE,
+    DERIVED,
+    HUB_FROM_G,
+    HULL,
+    SIDE,
+    SIDE_ROWS,
+    SIDE_STRIDE,
+    TIRE_OUTPUT,
+    TIRE_ROWS,
+    TIRE_STRIDE,
+    P,
+    state_rows,
+)
+from .tire import side_shape, tire_contact
+
+_TINY = 1e-300
+
+
+_KERNELS = []
+
+
+def _kernel(**options):
+    """Mark a function as one of the attitude-specialized kernels, compiled with options."""
+    def mark(function):
+        _KERNELS.append((function, options))
+        return function
+    return mark
+
+
+def _constants(attitude):
+    """The module constants of one attitude's copy of the kernels."""
+    quaternion = attitude == "quaternion"
+    Y, YD = state_rows(attitude)
+    return dict(QUATERNION=quaternion, Y=Y, A0=Y[3], XD=Y.xd_ips, WX=Y.wx_rad_per_s,
+                TH_L=Y.thL_rad, THD_L=Y.thdL_rad_per_s, X_RATE=YD.x_in, A0_RATE=YD[3],
+                TH_L_RATE=YD.thL_rad, XD_RATE=YD.xd_ips, WX_RATE=YD.wx_rad_per_s,
+                THD_L_RATE=YD.thdL_rad_per_s)
+
+
+# the quaternion attitude's constants, so the plain functions read as they run
+QUATERNION = True
+Y, _YD = state_rows("quaternion")
+A0, XD, WX, TH_L, THD_L = Y[3], Y.xd_ips, Y.wx_rad_per_s, Y.thL_rad, Y.thdL_rad_per_s
+X_RATE, A0_RATE, TH_L_RATE, XD_RATE, WX_RATE, THD_L_RATE = (
+    _YD.x_in, _YD[3], _YD.thL_rad, _YD.xd_ips, _YD.wx_rad_per_s, _YD.thdL_rad_per_s)
+assert _constants("quaternion") == dict(
+    QUATERNION=QUATERNION, Y=Y, A0=A0, XD=XD, WX=WX, TH_L=TH_L, THD_L=THD_L, X_RATE=X_RATE,
+    A0_RATE=A0_RATE, TH_L_RATE=TH_L_RATE, XD_RATE=XD_RATE, WX_RATE=WX_RATE, THD_L_RATE=THD_L_RATE)
+
+
+@_kernel(inline="always", **FAST)
+def attitude_and_rates(W, l, wx, wy, wz):
+    """A into rows ATTITUDE, and the attitude states' rates into their rate rows."""
+    if QUATERNION:
+        q0, q1, q2, q3 = (W[A0 * LANES + l], W[(A0 + 1) * LANES + l], W[(A0 + 2) * LANES + l],
+                          W[(A0 + 3) * LANES + l])
+        a11, a12, a13, a21, a22, a23, a31, a32, a33 = quaternion_matrix(q0, q1, q2, q3)
+        r0, r1, r2, r3 = quaternion_rates(q0, q1, q2, q3, wx, wy, wz)
+        W[A0_RATE * LANES + l] = r0
+        W[(A0_RATE + 1) * LANES + l] = r1
+        W[(A0_RATE + 2) * LANES + l] = r2
+        W[(A0_RATE + 3) * LANES + l] = r3
+    else:
+        (a11, a12, a13, a21, a22, a23, a31, a32, a33,
+         sphi, cphi, sth, cth) = euler_matrix(W[A0 * LANES + l], W[(A0 + 1) * LANES + l],
+                                              W[(A0 + 2) * LANES + l])
+        r0, r1, r2 = euler_rates(sphi, cphi, sth, cth, wx, wy, wz)
+        W[A0_RATE * LANES + l] = r0
+        W[(A0_RATE + 1) * LANES + l] = r1
+        W[(A0_RATE + 2) * LANES + l] = r2
+    W[ATTITUDE.a11 * LANES + l] = a11
+    W[ATTITUDE.a12 * LANES + l] = a12
+    W[ATTITUDE.a13 * LANES + l] = a13
+    W[ATTITUDE.a21 * LANES + l] = a21
+    W[ATTITUDE.a22 * LANES + l] = a22
+    W[ATTITUDE.a23 * LANES + l] = a23
+    W[ATTITUDE.a31 * LANES + l] = a31
+    W[ATTITUDE.a32 * LANES + l] = a32
+    W[ATTITUDE.a33 * LANES + l] = a33
+    return a11, a12, a13, a21, a22, a23, a31, a32, a33
+
+@_kernel(inline="always", **FAST)
+def kinematics(W, l):
+    """A, A skew(w), and each side's axle, wheel angular velocity and tire shape."""
+    wx, wy, wz = W[WX * LANES + l], W[(WX + 1) * LANES + l], W[(WX + 2) * LANES + l]
+    a11, a12, a13, a21, a22, a23, a31, a32, a33 = attitude_and_rates(W, l, wx, wy, wz)
+    W[ATTITUDE_RATE.d11 * LANES + l] = a12 * wz + a13 * -wy
+    W[ATTITUDE_RATE.d12 * LANES + l] = a11 * -wz + a13 * wx
+    W[ATTITUDE_RATE.d13 * LANES + l] = a11 * wy + a12 * -wx
+    W[ATTITUDE_RATE.d21 * LANES + l] = a22 * wz + a23 * -wy
+    W[ATTITUDE_RATE.d22 * LANES + l] = a21 * -wz + a23 * wx
+    W[ATTITUDE_RATE.d23 * LANES + l] = a21 * wy + a22 * -wx
+    W[ATTITUDE_RATE.d31 * LANES + l] = a32 * wz + a33 * -wy
+    W[ATTITUDE_RATE.d32 * LANES + l] = a31 * -wz + a33 * wx
+    W[ATTITUDE_RATE.d33 * LANES + l] = a31 * wy + a32 * -wx
+    wgx = a11 * wx + a12 * wy + a13 * wz
+    wgy = a21 * wx + a22 * wy + a23 * wz
+    wgz = a31 * wx + a32 * wy + a33 * wz
+    dx, dz = W[DERIVED.down_x * LANES + l], W[DERIVED.down_z * LANES + l]
+    radius = W[P.tire_radius_in * LANES + l]
+    half_width = W[DERIVED.tire_half_width_in * LANES + l]
+    torus = W[DERIVED.torus * LANES + l] != 0.0
+    disc = W[DERIVED.disc * LANES + l] != 0.0
+    threshold_sq = W[DERIVED.spin_threshold_sq * LANES + l]
+    for side in range(2):
+        axle = P.left_axle_dir_x + 3 * side
+        u0x, u0y, u0z = W[axle * LANES + l], W[(axle + 1) * LANES + l], W[(axle + 2) * LANES + l]
+        unit = DERIVED.left_unit_x + 3 * side
+        e0x, e0y, e0z = W[unit * LANES + l], W[(unit + 1) * LANES + l], W[(unit + 2) * LANES + l]
+        ux = a11 * u0x + a12 * u0y + a13 * u0z
+        uy = a21 * u0x + a22 * u0y + a23 * u0z
+        uz = a31 * u0x + a32 * u0y + a33 * u0z
+        thd = W[(THD_L + side) * LANES + l]
+        swx = wgx + thd * ux
+        swy = wgy + thd * uy
+        swz = wgz + thd * uz
+        ex = a11 * e0x + a12 * e0y + a13 * e0z
+        ey = a21 * e0x + a22 * e0y + a23 * e0z
+        ez = a31 * e0x + a32 * e0y + a33 * e0z
+        ox, oy, oz, extent = side_shape(ex, ey, ez, dx, dz, radius, half_width, torus, disc)
+        row = SIDE_ROWS + SIDE_STRIDE * side
+        W[(row + SIDE.axle_x) * LANES + l] = ux
+        W[(row + SIDE.axle_y) * LANES + l] = uy
+        W[(row + SIDE.axle_z) * LANES + l] = uz
+        W[(row + SIDE.wheel_wx) * LANES + l] = swx
+        W[(row + SIDE.wheel_wy) * LANES + l] = swy
+        W[(row + SIDE.wheel_wz) * LANES + l] = swz
+        W[(row + SIDE.spinning) * LANES + l] = (
+            1.0 if swx * swx + swy * swy + swz * swz > threshold_sq else 0.0)
+        W[(row + SIDE.offset_x) * LANES + l] = ox
+        W[(row + SIDE.offset_y) * LANES + l] = oy
+        W[(row + SIDE.offset_z) * LANES + l] = oz
+        W[(row + SIDE.extent_in) * LANES + l] = extent
+
+@_kernel(inline="always", **FAST)
+def tire_on_chassis(W, l, tire):
+    """Force of one tire, its moment about G and its axle torque, into the tire's rows."""
+    a11, a12, a13 = W[ATTITUDE.a11 * LANES + l], W[ATTITUDE.a12 * LANES + l], W[ATTITUDE.a13 * LANES + l]
+    a21, a22, a23 = W[ATTITUDE.a21 * LANES + l], W[ATTITUDE.a22 * LANES + l], W[ATTITUDE.a23 * LANES + l]
+    a31, a32, a33 = W[ATTITUDE.a31 * LANES + l], W[ATTITUDE.a32 * LANES + l], W[ATTITUDE.a33 * LANES + l]
+    d11, d12, d13 = (W[ATTITUDE_RATE.d11 * LANES + l], W[ATTITUDE_RATE.d12 * LANES + l],
+                     W[ATTITUDE_RATE.d13 * LANES + l])
+    d21, d22, d23 = (W[ATTITUDE_RATE.d21 * LANES + l], W[ATTITUDE_RATE.d22 * LANES + l],
+                     W[ATTITUDE_RATE.d23 * LANES + l])
+    d31, d32, d33 = (W[ATTITUDE_RATE.d31 * LANES + l], W[ATTITUDE_RATE.d32 * LANES + l],
+                     W[ATTITUDE_RATE.d33 * LANES + l])
+    hub = HUB_FROM_G + 3 * tire
+    sx, sy, sz = W[hub * LANES + l], W[(hub + 1) * LANES + l], W[(hub + 2) * LANES + l]
+    # the hub from G, global, and its velocity
+    gx_, gy_, gz_ = a11 * sx + a12 * sy + a13 * sz, a21 * sx + a22 * sy + a23 * sz, a31 * sx + a32 * sy + a33 * sz
+    hx = W[Y.x_in * LANES + l] + gx_
+    hy = W[Y.y_in * LANES + l] + gy_
+    hz = W[Y.z_in * LANES + l] + gz_
+    vx = W[XD * LANES + l] + (d11 * sx + d12 * sy + d13 * sz)
+    vy = W[(XD + 1) * LANES + l] + (d21 * sx + d22 * sy + d23 * sz)
+    vz = W[(XD + 2) * LANES + l] + (d31 * sx + d32 * sy + d33 * sz)
+    row = SIDE_ROWS + SIDE_STRIDE * (tire // 3)
+    ux = W[(row + SIDE.axle_x) * LANES + l]
+    uy = W[(row + SIDE.axle_y) * LANES + l]
+    uz = W[(row + SIDE.axle_z) * LANES + l]
+    fx, fy, fz, rx, ry, rz, load, in_contact = tire_contact(W, l, row, hx, hy, hz, vx, vy, vz)
+    # the contact point from G: (H - G) + rho
+    cx = gx_ + rx
+    cy = gy_ + ry
+    cz = gz_ + rz
+    out = TIRE_ROWS + TIRE_STRIDE * tire
+    W[(out + TIRE_OUTPUT.fx_lbf) * LANES + l] = fx
+    W[(out + TIRE_OUTPUT.fy_lbf) * LANES + l] = fy
+    W[(out + TIRE_OUTPUT.fz_lbf) * LANES + l] = fz
+    W[(out + TIRE_OUTPUT.mx_g_in_lbf) * LANES + l] = cy * fz - cz * fy
+    W[(out + TIRE_OUTPUT.my_g_in_lbf) * LANES + l] = cz * fx - cx * fz
+    W[(out + TIRE_OUTPUT.mz_g_in_lbf) * LANES + l] = cx * fy - cy * fx
+    W[(out + TIRE_OUTPUT.axle_torque_in_lbf) * LANES + l] = (
+        ux * (ry * fz - rz * fy) + uy * (rz * fx - rx * fz) + uz * (rx * fy - ry * fx))
+    W[(OUTPUT.normal_force_LF_lbf + tire) * LANES + l] = load
+    W[(OUTPUT.contact_LF + tire) * LANES + l] = 1.0 if in_contact else 0.0
+
+@_kernel(inline="always", **FAST)
+def tire_sum(W, l, k, first, last):
+    total = W[(TIRE_ROWS + TIRE_STRIDE * first + k) * LANES + l]
+    for tire in range(first + 1, last + 1):
+        total += W[(TIRE_ROWS + TIRE_STRIDE * tire + k) * LANES + l]
+    return total
+
+@_kernel(inline="always", **FAST)
+def assemble(W, l):
+    """Sums of forces and moments, motors, accelerations: the rate rows and OUTPUT."""
+    fsx = tire_sum(W, l, TIRE_OUTPUT.fx_lbf, 0, 5) + W[HULL.fx_lbf * LANES + l]
+    fsy = tire_sum(W, l, TIRE_OUTPUT.fy_lbf, 0, 5) + W[HULL.fy_lbf * LANES + l]
+    fsz = tire_sum(W, l, TIRE_OUTPUT.fz_lbf, 0, 5) + W[HULL.fz_lbf * LANES + l]
+    msx = tire_sum(W, l, TIRE_OUTPUT.mx_g_in_lbf, 0, 5) + W[HULL.mx_g_in_lbf * LANES + l]
+    msy = tire_sum(W, l, TIRE_OUTPUT.my_g_in_lbf, 0, 5) + W[HULL.my_g_in_lbf * LANES + l]
+    msz = tire_sum(W, l, TIRE_OUTPUT.mz_g_in_lbf, 0, 5) + W[HULL.mz_g_in_lbf * LANES + l]
+    tau_l = tire_sum(W, l, TIRE_OUTPUT.axle_torque_in_lbf, 0, 2)
+    tau_r = tire_sum(W, l, TIRE_OUTPUT.axle_torque_in_lbf, 3, 5)
+
+    thd_l, thd_r = W[THD_L * LANES + l], W[(THD_L + 1) * LANES + l]
+    tc_l, tc_r = throttle_at(W, l, W[CONTROL.stage_t_s * LANES + l])
+    inv_w_max = W[DERIVED.inv_w_max * LANES + l]
+    t_max = W[P.motor_stall_torque_in_lbf * LANES + l]
+    torque_l = motor_torque(t_max, tc_l, thd_l, inv_w_max)
+    torque_r = motor_torque(t_max, tc_r, thd_r, inv_w_max)
+    net_l = tau_l + torque_l
+    net_r = tau_r + torque_r
+
+    row_l, row_r = SIDE_ROWS, SIDE_ROWS + SIDE_STRIDE
+    ulx, uly, ulz = (W[(row_l + SIDE.axle_x) * LANES + l], W[(row_l + SIDE.axle_y) * LANES + l],
+                     W[(row_l + SIDE.axle_z) * LANES + l])
+    urx, ury, urz = (W[(row_r + SIDE.axle_x) * LANES + l], W[(row_r + SIDE.axle_y) * LANES + l],
+                     W[(row_r + SIDE.axle_z) * LANES + l])
+    nmx = msx - net_l * ulx - net_r * urx
+    nmy = msy - net_l * uly - net_r * ury
+    nmz = msz - net_l * ulz - net_r * urz
+    a11, a12, a13 = W[ATTITUDE.a11 * LANES + l], W[ATTITUDE.a12 * LANES + l], W[ATTITUDE.a13 * LANES + l]
+    a21, a22, a23 = W[ATTITUDE.a21 * LANES + l], W[ATTITUDE.a22 * LANES + l], W[ATTITUDE.a23 * LANES + l]
+    a31, a32, a33 = W[ATTITUDE.a31 * LANES + l], W[ATTITUDE.a32 * LANES + l], W[ATTITUDE.a33 * LANES + l]
+    nbx = a11 * nmx + a21 * nmy + a31 * nmz
+    nby = a12 * nmx + a22 * nmy + a32 * nmz
+    nbz = a13 * nmx + a23 * nmy + a33 * nmz
+
+    # w x h, h = J w + sum J_s (u_s . w + thd_s) u_s (body axes), lbm in^2 / s^2
+    wx, wy, wz = W[WX * LANES + l], W[(WX + 1) * LANES + l], W[(WX + 2) * LANES + l]
+    jxx = W[P.chassis_roll_inertia_lbm_in2 * LANES + l]
+    jyy = W[P.chassis_pitch_inertia_lbm_in2 * LANES + l]
+    jzz = W[P.chassis_yaw_inertia_lbm_in2 * LANES + l]
+    b_lx, b_ly, b_lz = (W[P.left_axle_dir_x * LANES + l], W[P.left_axle_dir_y * LANES + l],
+                        W[P.left_axle_dir_z * LANES + l])
+    b_rx, b_ry, b_rz = (W[P.right_axle_dir_x * LANES + l], W[P.right_axle_dir_y * LANES + l],
+                        W[P.right_axle_dir_z * LANES + l])
+    spin_l = W[P.left_wheels_inertia_lbm_in2 * LANES + l] * (b_lx * wx + b_ly * wy + b_lz * wz + thd_l)
+    spin_r = W[P.right_wheels_inertia_lbm_in2 * LANES + l] * (b_rx * wx + b_ry * wy + b_rz * wz + thd_r)
+    hx = jxx * wx + spin_l * b_lx + spin_r * b_rx
+    hy = jyy * wy + spin_l * b_ly + spin_r * b_ry
+    hz = jzz * wz + spin_l * b_lz + spin_r * b_rz
+    gyro = W[DERIVED.gyroscopic * LANES + l]
+    wdx = W[DERIVED.gc_over_jxx * LANES + l] * nbx - gyro * (W[DERIVED.inv_jxx * LANES + l] * (wy * hz - wz * hy))
+    wdy = W[DERIVED.gc_over_jyy * LANES + l] * nby - gyro * (W[DERIVED.inv_jyy * LANES + l] * (wz * hx - wx * hz))
+    wdz = W[DERIVED.gc_over_jzz * LANES + l] * nbz - gyro * (W[DERIVED.inv_jzz * LANES + l] * (wx * hy - wy * hx))
+    thdd_l = W[DERIVED.gc_over_jl * LANES + l] * net_l - gyro * (b_lx * wdx + b_ly * wdy + b_lz * wdz)
+    thdd_r = W[DERIVED.gc_over_jr * LANES + l] * net_r - gyro * (b_rx * wdx + b_ry * wdy + b_rz * wdz)
+
+    mass = W[P.chassis_mass_lbm * LANES + l]
+    inv_mass = W[DERIVED.inv_mass * LANES + l]
+    xdd = (fsx * 32.174 * 12.0) * inv_mass
+    ydd = (fsy * 32.174 * 12.0) * inv_mass
+    zdd = (fsz * 32.174 * 12.0 + mass * W[P.gravity_ips2 * LANES + l]) * inv_mass
+
+    xd, yd, zd = W[XD * LANES + l], W[(XD + 1) * LANES + l], W[(XD + 2) * LANES + l]
+    W[X_RATE * LANES + l] = xd
+    W[(X_RATE + 1) * LANES + l] = yd
+    W[(X_RATE + 2) * LANES + l] = zd
+    W[TH_L_RATE * LANES + l] = thd_l
+    W[(TH_L_RATE + 1) * LANES + l] = thd_r
+    W[XD_RATE * LANES + l] = xdd
+    W[(XD_RATE + 1) * LANES + l] = ydd
+    W[(XD_RATE + 2) * LANES + l] = zdd
+    W[WX_RATE * LANES + l] = wdx
+    W[(WX_RATE + 1) * LANES + l] = wdy
+    W[(WX_RATE + 2) * LANES + l] = wdz
+    W[THD_L_RATE * LANES + l] = thdd_l
+    W[(THD_L_RATE + 1) * LANES + l] = thdd_r
+
+    W[OUTPUT.throttle_left * LANES + l] = tc_l
+    W[OUTPUT.throttle_right * LANES + l] = tc_r
+    W[OUTPUT.motor_torque_left_in_lbf * LANES + l] = torque_l
+    W[OUTPUT.motor_torque_right_in_lbf * LANES + l] = torque_r
+    # heading: the body x axis's horizontal direction
+    heading_sq = a11 * a11 + a21 * a21
+    inv_heading = 1.0 / math.sqrt(heading_sq if heading_sq > _TINY else _TINY)
+    hdx, hdy = a11 * inv_heading, a21 * inv_heading
+    W[OUTPUT.lateral_accel_ips2 * LANES + l] = -hdy * xdd + hdx * ydd
+    W[OUTPUT.forward_speed_ips * LANES + l] = hdx * xd + hdy * yd
+    W[OUTPUT.ground_speed_ips * LANES + l] = math.sqrt(xd * xd + yd * yd)
+    W[OUTPUT.speed_ips * LANES + l] = math.sqrt(xd * xd + yd * yd + zd * zd)
+    W[OUTPUT.angular_speed_rad_per_s * LANES + l] = math.sqrt(wx * wx + wy * wy + wz * wz)
+    W[OUTPUT.upright_cos * LANES + l] = a33
+    if QUATERNION:
+        roll, pitch = reported_roll_pitch(a31, a32, a33, W[OUTPUT.roll_rad * LANES + l],
+                                          W[OUTPUT.pitch_rad * LANES + l])
+    else:
+        roll, pitch = W[A0 * LANES + l], W[(A0 + 1) * LANES + l]
+    W[OUTPUT.roll_rad * LANES + l] = roll
+    W[OUTPUT.pitch_rad * LANES + l] = pitch
+    W[OUTPUT.left_wheel_speed_rad_per_s * LANES + l] = thd_l
+    W[OUTPUT.right_wheel_speed_rad_per_s * LANES + l] = thd_r
+
+@_kernel(**FAST)
+def derivative_block(W):
+    """State derivative of every lane of a block at its stage time (row CONTROL.stage_t_s,
+    s), into the rate rows, and the OUTPUT rows the event rules read."""
+    for l in range(LANES):
+        kinematics(W, l)
+    for tire in range(6):
+        for l in range(LANES):
+            tire_on_chassis(W, l, tire)
+    touching = False
+    for l in range(LANES):
+        height = lowest_corner_height(W, l, W[Y.x_in * LANES + l], W[Y.z_in * LANES + l],
+                                      W[DERIVED.normal_x * LANES + l], W[DERIVED.normal_z * LANES + l])
+        touching |= (W[DERIVED.hull_contact * LANES + l] != 0.0) & (height < 0.0)
+        for row in HULL:
+            W[row * LANES + l] = 0.0
+    if touching:  # the hull's forces only in blocks where some lane's hull meets the ground
+        for l in range(LANES):
+            hull_forces(W, l, W[Y.x_in * LANES + l], W[Y.y_in * LANES + l], W[Y.z_in * LANES + l],
+                        W[XD * LANES + l], W[(XD + 1) * LANES + l], W[(XD + 2) * LANES + l],
+                        W[DERIVED.normal_x * LANES + l], W[DERIVED.normal_z * LANES + l])
+    for l in range(LANES):
+        assemble(W, l)
+
+@_kernel(**FAST)
+def position_rates_block(W):
+    """Rates of the position states from the current state, into the rate rows (for
+    semi-implicit Euler): velocity of G, attitude rates, wheel speeds."""
+    for l in range(LANES):
+        wx, wy, wz = W[WX * LANES + l], W[(WX + 1) * LANES + l], W[(WX + 2) * LANES + l]
+        attitude_and_rates(W, l, wx, wy, wz)
+        for i in range(3):
+            W[(X_RATE + i) * LANES + l] = W[(XD + i) * LANES + l]
+        for i in range(2):
+            W[(TH_L_RATE + i) * LANES + l] = W[(THD_L + i) * LANES + l]
+
+@_kernel(inline="always", **FAST)
+def project_block(W, refused):
+    """After a step: the quaternion back to unit length in every lane that stepped."""
+    if QUATERNION:
+        for l in range(LANES):
+            q0, q1, q2, q3 = (W[A0 * LANES + l], W[(A0 + 1) * LANES + l], W[(A0 + 2) * LANES + l],
+                              W[(A0 + 3) * LANES + l])
+            inv = 1.0 / math.sqrt(q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
+            stepped = (W[CONTROL.active * LANES + l] != 0.0) & (not refused[l])
+            W[A0 * LANES + l] = q0 * inv if stepped else q0
+            W[(A0 + 1) * LANES + l] = q1 * inv if stepped else q1
+            W[(A0 + 2) * LANES + l] = q2 * inv if stepped else q2
+            W[(A0 + 3) * LANES + l] = q3 * inv if stepped else q3
+
+
+def build(attitude):
+    """(derivative_block, position_rates_block, project_block) compiled for one attitude."""
+    namespace = dict(globals())
+    namespace.update(_constants(attitude))
+    for function, options in _KERNELS:
+        copy = FunctionType(function.__code__, namespace, function.__name__, function.__defaults__)
+        namespace[function.__name__] = njit(**options)(copy)
+    return (namespace["derivative_block"], namespace["position_rates_block"],
+            namespace["project_block"])

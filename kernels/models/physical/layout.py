@@ -1,0 +1,97 @@
+"""Rows of the `physical` variants in the lane-block work array (after ``layout.COMMON_ROWS``).
+
+Both attitudes share every row but the states: the quaternion variant has one state
+more, so the rows after the attitude are ``ATTITUDE_STATES`` further on. Every row is a
+field of a named tuple generated from its name; see ``kernels.layout``.
+"""
+
+from collections import namedtuple
+
+from ...layout import COMMON_ROWS, RATE, STATE, TIRES, RowAllocator
+from .parameters import PARAM_NAMES
+
+POSITION_NAMES = {
+    "quaternion": ("x_in", "y_in", "z_in", "q0", "q1", "q2", "q3", "thL_rad", "thR_rad"),
+    "euler_angles": ("x_in", "y_in", "z_in", "roll_rad", "pitch_rad", "yaw_rad", "thL_rad", "thR_rad"),
+}
+"""Position states per attitude: G (in, global, z down), the attitude, the wheel-triplet angles."""
+VELOCITY_NAMES = ("xd_ips", "yd_ips", "zd_ips", "wx_rad_per_s", "wy_rad_per_s", "wz_rad_per_s",
+                  "thdL_rad_per_s", "thdR_rad_per_s")
+"""Velocity states: of G (in/s, global), of the chassis (rad/s, body axes), of the wheels
+relative to the chassis (rad/s)."""
+
+
+def state_names(attitude):
+    """State names of the variant with this attitude ("quaternion" or "euler_angles")."""
+    return POSITION_NAMES[attitude] + VELOCITY_NAMES
+
+
+def state_rows(attitude):
+    """(rows of the states, rows of their rates) as named tuples."""
+    names = state_names(attitude)
+    kind = "Quaternion" if attitude == "quaternion" else "EulerAngles"
+    return (namedtuple(f"Physical{kind}State", names)(*range(STATE, STATE + len(names))),
+            namedtuple(f"Physical{kind}Rate", names)(*range(RATE, RATE + len(names))))
+
+
+COLUMN = namedtuple("PhysicalParamColumn", PARAM_NAMES)(*range(len(PARAM_NAMES)))
+"""Position of each parameter in a packed parameter row."""
+
+_rows = RowAllocator(COMMON_ROWS)
+P = _rows.group("PhysicalParams", PARAM_NAMES)
+"""Rows of the parameters in the work array."""
+
+DERIVED = _rows.group("PhysicalDerived", (
+    "gc_over_jxx", "gc_over_jyy", "gc_over_jzz",  # g_c / chassis inertias
+    "inv_jxx", "inv_jyy", "inv_jzz",              # 1 / chassis inertias, 1/(lbm in^2)
+    "gc_over_jl", "gc_over_jr",                   # g_c / triplet inertias
+    "inv_w_max",                                  # 1 / motor no-load speed, s/rad
+    "tan_slope",                                  # the listing's vertical-normal ground
+    "normal_x", "normal_z",                       # the ground's upward unit normal (y part 0)
+    "down_x", "down_z",                           # the tire's "down": (0, 0, 1) or -normal
+    "inv_mass",
+    "inv_vsat_trac", "inv_vsat_lat", "inv_vsat_rr",
+    "spin_threshold_sq",
+    "tire_half_width_in",
+    "rim_fraction",                               # rim_stop_deflection / tire radius
+    "left_unit_x", "left_unit_y", "left_unit_z",  # unit axle directions, body axes
+    "right_unit_x", "right_unit_y", "right_unit_z",
+    "ground_normal", "unilateral", "rim_stop", "gyroscopic", "hull_contact",  # options, 0/1
+    "sphere", "torus", "disc",                    # option_tire_shape, one of them 1
+))
+
+HUB_FROM_G = _rows.span(3 * len(TIRES))
+"""Hub of tire t from G, body axes (in): rows HUB_FROM_G + 3 t + (0, 1, 2)."""
+CORNER_FROM_G = _rows.span(3 * 8)
+"""Hull corner k from G, body axes (in): rows CORNER_FROM_G + 3 k + (0, 1, 2)."""
+
+# Kinematics of the current stage, shared by the six tires.
+ATTITUDE = _rows.group("Attitude", ("a11", "a12", "a13", "a21", "a22", "a23", "a31", "a32", "a33"))
+"""A, body to global."""
+ATTITUDE_RATE = _rows.group("AttitudeRate", (
+    "d11", "d12", "d13", "d21", "d22", "d23", "d31", "d32", "d33"))
+"""A skew(w), 1/s: the velocity of a body point s from G is (A skew(w)) s."""
+SIDE = namedtuple("SideRows", (
+    "axle_x", "axle_y", "axle_z",        # u_s = A (axle direction as given), global
+    "wheel_wx", "wheel_wy", "wheel_wz",  # wheel angular velocity, global, rad/s
+    "spinning",                          # 1.0 if |wheel w|^2 > threshold^2
+    "offset_x", "offset_y", "offset_z",  # o: undeformed lowest point from the hub, in
+    "extent_in",                         # E = o . d
+))(*range(11))
+"""Offsets within one side's rows; side s's rows start at ``SIDE_ROWS + SIDE_STRIDE * s``."""
+SIDE_STRIDE = len(SIDE)
+SIDE_ROWS = _rows.span(2 * SIDE_STRIDE)
+
+TIRE_OUTPUT = namedtuple("PhysicalTireOutput", (
+    "fx_lbf", "fy_lbf", "fz_lbf",                 # force of the ground on the tire, global
+    "mx_g_in_lbf", "my_g_in_lbf", "mz_g_in_lbf",  # its moment about G
+    "axle_torque_in_lbf",                         # u_s . (rho x F)
+))(*range(7))
+TIRE_STRIDE = len(TIRE_OUTPUT)
+TIRE_ROWS = _rows.span(len(TIRES) * TIRE_STRIDE)
+
+HULL = _rows.group("Hull", (
+    "fx_lbf", "fy_lbf", "fz_lbf", "mx_g_in_lbf", "my_g_in_lbf", "mz_g_in_lbf"))
+"""Sum of the hull corners' forces and moments about G, global."""
+
+N_ROWS = _rows.next_row

@@ -1,0 +1,154 @@
+"""Tire contact of the `physical` variants, one tire of one lane (docs/physical.md).
+
+The listing's law (sixwh_tire.m) with its choices made options: the contact normal,
+a unilateral normal force, a rim stop, and the tire's shape (sphere, torus, disc).
+"""
+
+import math
+
+from numba import njit
+
+from ...flags import FAST
+from ...layout import LANES
+from .layout import DERIVED, SIDE, P
+
+_TINY_SQ = 1e-24
+"""|v|^2 below which a direction is taken as undefined (in^2/s^2 or in^2)."""
+
+
+@njit(inline="always", **FAST)
+def side_shape(ux, uy, uz, dx, dz, radius, half_width, torus, disc):
+    """The undeformed lowest point of a side's tires from their hubs, o (in, global), and
+    the tire's extent below the hub E = o . d (in), for the unit axle (ux, uy, uz) and the
+    unit "down" d = (dx, 0, dz). Sphere unless torus or disc is 1."""
+    c = ux * dx + uz * dz
+    s_sq = 1.0 - c * c
+    s = math.sqrt(s_sq if s_sq > 0.0 else 0.0)
+    inv_s = 1.0 / s if s > 1e-12 else 0.0
+    ex = (dx - c * ux) * inv_s  # the wheel plane's down direction
+    ey = (0.0 - c * uy) * inv_s
+    ez = (dz - c * uz) * inv_s
+    ring = radius - half_width
+    sigma = 1.0 if c >= 0.0 else -1.0
+    # sphere R d; torus (R - r) e + r d; disc R e + r sigma u
+    ox = radius * dx
+    oy = 0.0
+    oz = radius * dz
+    extent = radius
+    ox = ring * ex + half_width * dx if torus else ox
+    oy = ring * ey if torus else oy
+    oz = ring * ez + half_width * dz if torus else oz
+    extent = ring * s + half_width if torus else extent
+    ox = radius * ex + half_width * sigma * ux if disc else ox
+    oy = radius * ey + half_width * sigma * uy if disc else oy
+    oz = radius * ez + half_width * sigma * uz if disc else oz
+    extent = radius * s + half_width * abs(c) if disc else extent
+    return ox, oy, oz, extent
+
+
+@njit(inline="always", **FAST)
+def tire_contact(W, l, side_row, hx, hy, hz, vx, vy, vz):
+    """Force of the ground on one tire and its lever from the hub, global frame (z down).
+
+    Parameters: lane l of the work array, the first row of the tire's side (its axle,
+    wheel angular velocity and shape, ``layout.SIDE``), the hub position H (in) and
+    velocity (in/s). The tire's parameters and options are the lane's.
+
+    Returns fx, fy, fz (lbf), the lever rho = C - H (in), the reported load (lbf) and
+    whether the tire touches the ground.
+    """
+    wx = W[(side_row + SIDE.wheel_wx) * LANES + l]
+    wy = W[(side_row + SIDE.wheel_wy) * LANES + l]
+    wz = W[(side_row + SIDE.wheel_wz) * LANES + l]
+    spinning = W[(side_row + SIDE.spinning) * LANES + l] != 0.0
+    ux = W[(side_row + SIDE.axle_x) * LANES + l]
+    uy = W[(side_row + SIDE.axle_y) * LANES + l]
+    uz = W[(side_row + SIDE.axle_z) * LANES + l]
+    ox = W[(side_row + SIDE.offset_x) * LANES + l]
+    oy = W[(side_row + SIDE.offset_y) * LANES + l]
+    oz = W[(side_row + SIDE.offset_z) * LANES + l]
+    extent = W[(side_row + SIDE.extent_in) * LANES + l]
+    ground_normal = W[DERIVED.ground_normal * LANES + l] != 0.0
+    nx_g = W[DERIVED.normal_x * LANES + l]
+    nz_g = W[DERIVED.normal_z * LANES + l]
+    tan_slope = W[DERIVED.tan_slope * LANES + l]
+    stiffness = W[P.tire_stiffness_lbf_per_in * LANES + l]
+    damping = W[P.tire_damping_lbf_s_per_in * LANES + l]
+    unilateral = W[DERIVED.unilateral * LANES + l] != 0.0
+    rim_stop = W[DERIVED.rim_stop * LANES + l] != 0.0
+    rim_fraction = W[DERIVED.rim_fraction * LANES + l]
+    stop_stiffness = W[P.rim_stop_stiffness_lbf_per_in * LANES + l]
+    stop_damping = W[P.rim_stop_damping_lbf_s_per_in * LANES + l]
+    mu = W[P.tire_adhesion_coeff * LANES + l]
+    mu_rr = W[P.tire_rolling_resistance_coeff * LANES + l]
+    inv_vsat_trac = W[DERIVED.inv_vsat_trac * LANES + l]
+    inv_vsat_lat = W[DERIVED.inv_vsat_lat * LANES + l]
+    inv_vsat_rr = W[DERIVED.inv_vsat_rr * LANES + l]
+
+    # the listing's frame: vertical, reversing when the hub is below the ground
+    rho_z_listing = -tan_slope * hx - hz
+    n_z_listing = -1.0 if rho_z_listing > 0.0 else 1.0
+    dist_listing = abs(rho_z_listing)
+    dist_ground = hx * nx_g + hz * nz_g  # the plane passes through the origin
+    nx = nx_g if ground_normal else 0.0
+    nz = nz_g if ground_normal else n_z_listing
+    dist = dist_ground if ground_normal else dist_listing
+    deflection = extent - dist
+    in_contact = deflection > 0.0
+    # C = P pushed back onto the plane (o - delta d), or the listing's vertical lever
+    rx = ox + deflection * nx_g if ground_normal else ox
+    ry = oy
+    rz = oz + deflection * nz_g if ground_normal else rho_z_listing
+
+    v_nor = nx * vx + nz * vz
+    f_nor = stiffness * deflection - damping * v_nor
+    stop = rim_fraction * extent
+    stop_force = stop_stiffness * (deflection - stop) - stop_damping * v_nor
+    f_nor = f_nor + stop_force if rim_stop & (deflection > stop) else f_nor
+    f_nor = (f_nor if f_nor > 0.0 else 0.0) if unilateral else f_nor
+
+    # rolling direction: -(w x rho) along the ground (the axle's u x rho when still)
+    ax = wx if spinning else ux
+    ay = wy if spinning else uy
+    az = wz if spinning else uz
+    px = ay * rz - az * ry
+    py = az * rx - ax * rz
+    pz = ax * ry - ay * rx
+    along_n = px * nx + pz * nz
+    px = px - along_n * nx
+    pz = pz - along_n * nz
+    p_sq = px * px + py * py + pz * pz
+    p_norm = math.sqrt(p_sq)
+    inv_p = 1.0 / p_norm if p_sq > _TINY_SQ else 0.0
+    r_x = -px * inv_p
+    r_y = -py * inv_p
+    r_z = -pz * inv_p
+    v_roll = p_norm if spinning else 0.0
+    # lateral = normal x rolling
+    l_x = -nz * r_y
+    l_y = nz * r_x - nx * r_z
+    l_z = nx * r_y
+
+    v_rol = r_x * vx + r_y * vy + r_z * vz
+    v_lat = l_x * vx + l_y * vy + l_z * vz
+    slip = v_roll - v_rol
+    mu_trac = abs(slip) * inv_vsat_trac
+    mu_trac = mu * (mu_trac if mu_trac < 1.0 else 1.0)
+    mu_lat = abs(v_lat) * inv_vsat_lat
+    mu_lat = mu * (mu_lat if mu_lat < 1.0 else 1.0)
+    mu_roll = v_roll * inv_vsat_rr
+    mu_roll = mu_rr * (mu_roll if mu_roll < 1.0 else 1.0)
+    sign_slip = (1.0 if slip > 0.0 else 0.0) - (1.0 if slip < 0.0 else 0.0)
+    sign_lat = (1.0 if v_lat > 0.0 else 0.0) - (1.0 if v_lat < 0.0 else 0.0)
+    f_rol = mu_trac * f_nor * sign_slip + (-(mu_roll * f_nor))
+    f_lat = -mu_lat * f_nor * sign_lat
+
+    fx = f_nor * nx + f_rol * r_x + f_lat * l_x
+    fy = f_rol * r_y + f_lat * l_y
+    fz = f_nor * nz + f_rol * r_z + f_lat * l_z
+    load = f_nor if ground_normal else -fz
+    fx = fx if in_contact else 0.0
+    fy = fy if in_contact else 0.0
+    fz = fz if in_contact else 0.0
+    load = load if in_contact else 0.0
+    return fx, fy, fz, rx, ry, rz, load, in_contact
