@@ -1,0 +1,190 @@
+"""The NumPy reference of the `physical` variants (kernels/reference_physical.py) against
+the thesis oracle, the rigid body's invariants, and itself across attitudes."""
+
+import numpy as np
+import pytest
+
+from kernels import reference_physical as rp
+from kernels.layout import OUTPUT_FIELDS, TIRES
+from kernels.models.physical.parameters import OPTION_NAMES, PARAMETERS
+from kernels.models.thesis.parameters import PARAMETERS as THESIS_PARAMETERS
+from kernels.reference import KEEP_NAMES, reference_rollout
+from sweeper.model.maneuvers import Plan, plan_named
+
+DEFAULTS = {p.name: p.default for p in PARAMETERS}
+COAST = Plan("coast", (0.0, 20.0), (0.0, 0.0), (0.0, 0.0), "zero throttle")
+QUICK_JTURN = Plan("quick_jturn", (0.0, 0.5, 1.0, 3.0), (0, 1, 1, 1), (0, 1, 0, 0),
+                   "both sides up over 0.5 s, the right cut to 0 by 1 s: a turn within 2 s")
+CONSERVATIVE = dict(tire_damping_lbf_s_per_in=0.0, tire_adhesion_coeff=0.0,
+                    tire_rolling_resistance_coeff=0.0, motor_stall_torque_in_lbf=0.0,
+                    hull_damping_lbf_s_per_in=0.0, hull_friction_coeff=0.0,
+                    rim_stop_damping_lbf_s_per_in=0.0)
+"""No dampers, no friction, no motors: only springs and gravity."""
+
+
+def _listing_params():
+    return {**DEFAULTS, **{name: 0.0 for name in OPTION_NAMES}}
+
+
+def test_listing_options_on_euler_angles_are_the_thesis_reference():
+    # 5500 steps reach past the J-turn's cut of the right side at 4 s, so roll and yaw
+    # are exercised, not only the straight run
+    params = _listing_params()
+    thesis = {p.name: p.default for p in THESIS_PARAMETERS}
+    plan = plan_named("jturn")
+    expected, keep = reference_rollout(thesis, plan, 0.9, n_steps=5500, integrator="euler")
+    states, outputs = rp.rollout(params, plan, 0.9, n_steps=5500, integrator="euler",
+                                 attitude="euler_angles")
+    scale = np.abs(expected).max(axis=0)
+    np.testing.assert_array_less(np.abs(states - expected).max(axis=0), 2e-12 * scale)
+    for j, name in enumerate(("throttle_left", "throttle_right", "motor_torque_left_in_lbf",
+                              "motor_torque_right_in_lbf")):
+        np.testing.assert_allclose(outputs[name], keep[:, j], rtol=1e-12, atol=1e-9)
+    for tire in TIRES:
+        fz = keep[:, KEEP_NAMES.index(f"fz{tire}_lbf")]
+        np.testing.assert_allclose(outputs[f"normal_force_{tire}_lbf"], -fz, rtol=0, atol=1e-10)
+
+
+def test_free_rigid_body_conserves_energy_and_momentum_and_flips():
+    params = {**DEFAULTS, "gravity_ips2": 0.0, "initial_height_in": 1e4,
+              "motor_stall_torque_in_lbf": 0.0, "initial_wy_rad_per_s": 2.0,
+              "initial_wx_rad_per_s": 0.01}
+    states, outputs = rp.rollout(params, COAST, 1.0, dt_s=0.001, n_steps=10_000, integrator="rk4")
+    sample = states[::50]
+    energy = np.array([rp.kinetic_energy(y, params) + rp.potential_energy(y, params) for y in sample])
+    momentum = np.array([rp.angular_momentum_global(y, params) for y in sample])
+    assert np.abs(energy / energy[0] - 1).max() <= 1e-6
+    assert np.abs(momentum - momentum[0]).max() <= 1e-6 * np.linalg.norm(momentum[0])
+    assert np.abs(np.linalg.norm(states[:, 3:7], axis=1) - 1).max() <= 1e-12
+    assert states[:, 13].min() < 0 < states[0, 13]  # the intermediate-axis spin flips
+    assert outputs["contact_LF"].max() == 0.0
+
+
+def _compare_attitudes(plan, peak, seconds):
+    n = int(round(seconds / 0.001))
+    quat, out_q = rp.rollout(DEFAULTS, plan, peak, n_steps=n, attitude="quaternion")
+    euler, _ = rp.rollout(DEFAULTS, plan, peak, n_steps=n, attitude="euler_angles")
+    others_q = np.concatenate([quat[:, :3], quat[:, 7:]], axis=1)
+    others_e = np.concatenate([euler[:, :3], euler[:, 6:]], axis=1)
+    A_q = np.array([rp.quaternion_matrix(y[3:7]) for y in quat])
+    A_e = np.array([rp.euler_matrix(y[3:6]) for y in euler])
+    return others_q, others_e, A_q, A_e, out_q, euler
+
+
+@pytest.mark.parametrize("plan, peak, seconds", [(plan_named("jturn"), 0.5, 3.0),
+                                                 (QUICK_JTURN, 1.0, 2.0)])
+def test_quaternion_and_euler_angles_agree(plan, peak, seconds):
+    # Both integrate the same equations; only the attitude's coordinates differ, so they
+    # part by RK4's truncation error of the attitude kinematics alone, ~T w^5 dt^4
+    # (w <~ 2 rad/s here: ~1e-10), far below the step's error in the contact dynamics
+    # they share (~1e-3 in/s by step halving).
+    others_q, others_e, A_q, A_e, out_q, euler = _compare_attitudes(plan, peak, seconds)
+    scale = np.maximum(np.abs(others_e).max(axis=0), 1.0)
+    np.testing.assert_array_less(np.abs(others_q - others_e).max(axis=0), 1e-8 * scale)
+    assert np.abs(A_q - A_e).max() < 1e-9
+    np.testing.assert_allclose(out_q["roll_rad"], euler[:-1, 3], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(out_q["pitch_rad"], euler[:-1, 4], rtol=0, atol=1e-9)
+
+
+def _energy_rate(params, attitude, roll_deg, pitch_deg, sink_in, rng):
+    """d(KE + PE)/dt and dKE/dt at a random motion of a posture, by central differences
+    along the state derivative."""
+    posed = {**params, "initial_roll_deg": roll_deg, "initial_pitch_deg": pitch_deg,
+             "initial_height_in": -sink_in}
+    y = rp.initial_state(posed, attitude)
+    y[-8:] = rng.normal(size=8) * np.array([5, 5, 5, 0.5, 0.5, 0.5, 3, 3])
+    yd, _, _ = rp.derivative(0.0, y, posed, [0.0, 1.0], [0.0, 0.0], [0.0, 0.0], 1.0, attitude=attitude)
+    eps = 1e-6
+
+    def rate(f):
+        return (f(y + eps * yd) - f(y - eps * yd)) / (2 * eps)
+
+    kinetic = rate(lambda z: rp.kinetic_energy(z, posed, attitude))
+    total = rate(lambda z: rp.kinetic_energy(z, posed, attitude) + rp.potential_energy(z, posed, attitude))
+    return total, kinetic
+
+
+POSTURES = ((25, 3, 1.0), (70, -5, 2.5), (10, 2, 2.6), (85, 0, 4.0), (180, 4, 11.3), (150, 0, 9.5))
+"""(roll deg, pitch deg, sink in below the upright ride height): on one side's tires with a hull
+corner, on the rim stop, near the side's tire shoulders (not flat on them: a disc's
+E = R s + r |c| has no derivative there), on the roof and on a roof edge (hull only)."""
+
+
+@pytest.mark.parametrize("attitude", rp.ATTITUDES)
+@pytest.mark.parametrize("shape, slope_deg, rim_stop", [
+    (0, 0.0, 0), (0, 5.0, 1), (1, 0.0, 0), (1, 5.0, 0), (2, 0.0, 0), (2, 5.0, 0)])
+def test_springs_are_the_gradient_of_potential_energy(attitude, shape, slope_deg, rim_stop):
+    params = {**DEFAULTS, **CONSERVATIVE, "option_tire_shape": float(shape),
+              "ground_slope_deg": slope_deg, "option_rim_stop": float(rim_stop)}
+    rng = np.random.default_rng(shape)
+    for roll, pitch, sink in POSTURES:
+        total, kinetic = _energy_rate(params, attitude, roll, pitch, sink, rng)
+        assert abs(total) < 1e-7 * (abs(kinetic) + 1e5), (roll, pitch, sink, total, kinetic)
+
+
+def test_rim_stop_on_a_leaning_torus_is_not_conservative():
+    # docs/physical.md scales the stop's engagement with the tire's extent below the hub,
+    # delta_s = delta_max E / R, and E changes with the lean: the stop's force (along n)
+    # is not the gradient of k_s (delta - delta_s)^2 / 2. Pinned so that a change of the
+    # spec or of this reading shows.
+    params = {**DEFAULTS, **CONSERVATIVE, "option_tire_shape": 1.0, "option_rim_stop": 1.0}
+    total, kinetic = _energy_rate(params, "quaternion", 10, 2, 2.6, np.random.default_rng(1))
+    assert abs(total) > 1e-3 * abs(kinetic)
+
+
+def test_level_ride_wobble_conserves_energy_to_fourth_order():
+    params = {**DEFAULTS, **CONSERVATIVE, "initial_wx_rad_per_s": 0.5}
+    drift = []
+    for dt in (0.002, 0.001):
+        states, _ = rp.rollout(params, COAST, 1.0, dt_s=dt, n_steps=int(round(0.4 / dt)))
+        energy = [rp.kinetic_energy(y, params) + rp.potential_energy(y, params) for y in states[::10]]
+        drift.append(np.abs(np.array(energy) - energy[0]).max() / rp.kinetic_energy(states[0], params))
+    assert drift[1] < 1e-7
+    assert drift[0] / drift[1] > 10  # about 2^4
+
+
+def test_reported_pitch_goes_on_past_90_degrees():
+    params = {**DEFAULTS, "gravity_ips2": 0.0, "initial_height_in": 1e4, "initial_wy_rad_per_s": 2.0}
+    _, outputs = rp.rollout(params, COAST, 1.0, dt_s=0.01, n_steps=300)
+    t = np.arange(300) * 0.01
+    # the rollout's first output reports branch 1 from (0, 0); a pure pitch spin at 2 rad/s
+    np.testing.assert_allclose(outputs["pitch_rad"], 2 * t, atol=1e-9)
+    np.testing.assert_allclose(outputs["roll_rad"], 0.0, atol=1e-9)
+
+
+def test_reported_angles_pick_the_nearer_branch():
+    A = rp.euler_matrix([0.3, np.pi - 0.2, 0.0])  # pitch past 90 deg
+    assert rp.reported_angles(A, (0.0, 0.0)) == pytest.approx((0.3 + np.pi - 2 * np.pi, 0.2))
+    assert rp.reported_angles(A, (0.3, 2.9)) == pytest.approx((0.3, np.pi - 0.2))
+    assert rp.reported_angles(A, (0.3 + 2 * np.pi, 2.9 + 4 * np.pi)) == pytest.approx(
+        (0.3 + 2 * np.pi, np.pi - 0.2 + 4 * np.pi))
+
+
+def test_initial_state_and_outputs():
+    params = {**DEFAULTS, "initial_roll_deg": 30.0, "initial_pitch_deg": -20.0, "initial_height_in": 2.0,
+              "initial_wz_rad_per_s": 0.7}
+    yq = rp.initial_state(params)
+    ye = rp.initial_state(params, "euler_angles")
+    assert yq.shape == (17,) and ye.shape == (16,)
+    np.testing.assert_allclose(rp.quaternion_matrix(yq[3:7]), rp.euler_matrix(ye[3:6]), atol=1e-15)
+    sink = DEFAULTS["chassis_mass_lbm"] / (6 * DEFAULTS["tire_stiffness_lbf_per_in"])
+    assert yq[2] == pytest.approx(-DEFAULTS["tire_radius_in"] + sink + DEFAULTS["cg_z_in"] - 2.0)
+    np.testing.assert_array_equal(yq[9:12], 0.0)
+    assert yq[14] == 0.7
+    _, outputs, angles = rp.derivative(0.0, yq, params, *plan_named("jturn").as_arrays(), 0.9)
+    assert set(outputs) == set(OUTPUT_FIELDS)
+    assert angles == pytest.approx((np.radians(30.0), np.radians(-20.0)))
+
+
+def test_listing_normal_reverses_below_the_ground():
+    params = {**DEFAULTS, "option_tire_normal": 0.0, "option_tire_shape": 0.0,
+              "option_unilateral_tire": 0.0, "option_rim_stop": 0.0, "option_hull_contact": 0.0}
+    veh = rp.vehicle_arrays(params)
+    hub = np.array([0.0, -8.0, 1.0])  # 1 in below the ground
+    u = np.array([0.0, -1.0, 0.0])
+    rho, force, normal, contact = rp.tire_force(hub, np.zeros(3), np.zeros(3), u, veh)
+    assert contact and force[2] > 0 and normal < 0  # pushes the hub further down
+    np.testing.assert_array_equal(rho, [0.0, 0.0, -1.0])
+    ground = rp.vehicle_arrays({**params, "option_tire_normal": 1.0})
+    _, force, normal, _ = rp.tire_force(hub, np.zeros(3), np.zeros(3), u, ground)
+    assert force[2] < 0 and normal == pytest.approx(50.0)  # k (R + 1)
