@@ -136,12 +136,13 @@ def trajectory_names(state_names):
     """Columns of a recorded trajectory row: time, the state, the derivative's outputs."""
     return ("t_s", *state_names, "throttle_left", "throttle_right",
             "motor_torque_left_in_lbf", "motor_torque_right_in_lbf",
-            *(f"normal_force_{tire}_lbf" for tire in TIRES))
+            *(f"normal_force_{tire}_lbf" for tire in TIRES), "reported_roll_rad", "reported_pitch_rad")
 
 
 TRAJ_OUTPUTS = (OUTPUT.throttle_left, OUTPUT.throttle_right, OUTPUT.motor_torque_left_in_lbf,
                 OUTPUT.motor_torque_right_in_lbf,
-                *(getattr(OUTPUT, f"normal_force_{tire}_lbf") for tire in TIRES))
+                *(getattr(OUTPUT, f"normal_force_{tire}_lbf") for tire in TIRES),
+                OUTPUT.roll_rad, OUTPUT.pitch_rad)
 """OUTPUT rows recorded in a trajectory row after the state, in ``trajectory_names`` order."""
 
 # ---- codes ------------------------------------------------------------------------------

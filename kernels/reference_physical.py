@@ -266,11 +266,9 @@ def tire_shape(u_axle, d, veh):
     e = (d - c * u) / s if not s < 1e-12 else np.zeros(3)
     if veh["shape"] == "torus":
         return (R - r) * e + r * d, (R - r) * s + r
-    # SPEC: sigma = 1 at c = 0 (upright) puts the disc's contact on the +u_bar edge; both
-    # default axles are -y, so a level vehicle stands on the left tires' outboard and the
-    # right tires' inboard edges, and the point jumps 2r across the tread each time a
-    # tire passes upright (a discontinuous force: integrators fall to first order).
-    sigma = 1.0 if c >= 0 else -1.0
+    # a level disc (c = 0) stands on its tread's centre line; the point moves by r as soon
+    # as it leans (a discontinuous force: integrators fall to first order there)
+    sigma = float(np.sign(c))
     return R * e + r * sigma * u, R * s + r * abs(c)
 
 
@@ -313,16 +311,22 @@ def tire_force(hub, v_hub, w_wheel, u_axle, veh):
     else:
         rho = o - delta * d
     if not delta > 0:
-        return rho, np.zeros(3), 0.0, False
+        return rho, np.zeros(3), 0.0, False, np.zeros(3)
 
     v_n = float(n @ v_hub)
-    f_n = veh["k"] * delta - veh["c"] * v_n
-    if veh["rim_stop"]:
-        delta_s = veh["delta_max"] * E / veh["R"]
-        if delta > delta_s:
-            f_n = f_n + veh["k_s"] * (delta - delta_s) - veh["c_s"] * v_n
+    f_t = veh["k"] * delta - veh["c"] * v_n
     if veh["unilateral"]:
-        f_n = max(f_n, 0.0)
+        f_t = max(f_t, 0.0)
+    # the rim: the tire's shape scaled about the hub by 1 - phi, touching at C_s = C - phi o_t
+    phi = veh["delta_max"] / veh["R"]
+    f_s = 0.0
+    if veh["rim_stop"] and delta > phi * E:
+        f_s = veh["k_s"] * (delta - phi * E) - veh["c_s"] * v_n
+        if veh["unilateral"]:
+            f_s = max(f_s, 0.0)
+    o_t = o - (o @ n) * n
+    stop_moment = cross(-phi * o_t, f_s * n)
+    f_n = f_t + f_s
 
     # the spec's |w|^2 > threshold^2 (the listing's |w| > threshold, up to rounding)
     spinning = w_wheel @ w_wheel > veh["w_spin_min"] ** 2
@@ -345,7 +349,7 @@ def tire_force(hub, v_hub, w_wheel, u_axle, veh):
     # SPEC: "f_n along the ground normal" read as f_n itself (F . n_g, since the rolling
     # and lateral directions are along the ground); the listing normal's is -F_z.
     reported = -F[2] if veh["normal"] == "listing" else f_n
-    return rho, F, float(reported), True
+    return rho, F, float(reported), True, stop_moment
 
 
 # --------------------------------------------------------------------------- hull
@@ -383,10 +387,11 @@ def _derivative(t, y, veh, plan_times_s, throttle_left, throttle_right, prev_ang
         arm = veh["sH"][j] - veh["sG"]
         hub = r_G + A @ arm
         v_hub = v_G + A @ cross(w, arm)
-        rho, F, normal_force, in_contact = tire_force(hub, v_hub, w_wheels[side], u_axle[side], veh)
+        rho, F, normal_force, in_contact, stop_moment = tire_force(
+            hub, v_hub, w_wheels[side], u_axle[side], veh)
         forces.append(F)
-        moments_G.append(cross(hub + rho - r_G, F))
-        tau[side] = tau[side] + float(u_axle[side] @ cross(rho, F))
+        moments_G.append(cross(hub + rho - r_G, F) + stop_moment)
+        tau[side] = tau[side] + float(u_axle[side] @ (cross(rho, F) + stop_moment))
         normal_forces[tire] = normal_force
         contacts[tire] = in_contact
 
@@ -667,11 +672,8 @@ def potential_energy(y, params, attitude="quaternion"):
     ground the listing's reversed normal pushes it further down: the value is then
     still defined but not conserved.
 
-    SPEC: with the rim stop on, the stop engages at delta_s = delta_max E / R, and E
-    changes with the lean for the torus and the disc: the stop's force (along n only)
-    is then not the gradient of k_s (delta - delta_s)^2 / 2, so KE + PE is not conserved
-    while a leaning torus or disc is on its stop (the sphere's E = R is constant). The
-    default options are covered but for this.
+    The rim stop is a scaled copy of the tire whose force acts at its own contact point,
+    so its energy k_s (delta - delta_s)^2 / 2 is exact for every shape too.
     """
     _check_attitude(attitude)
     veh = vehicle_arrays(params)

@@ -90,9 +90,10 @@ def atan2(y, x):
     ay = abs(y)
     big = ax if ax > ay else ay
     small = ay if ax > ay else ax
-    a = small / (big if big > 0.0 else 1.0)  # in [0, 1]
-    upper = a > 0.66
-    t = (a - 1.0) / (a + 1.0) if upper else a  # |t| <= 0.66
+    upper = small > 0.66 * big  # atan(a) = pi/4 + atan((a - 1)/(a + 1)) for a = small/big
+    numerator = small - big if upper else small
+    denominator = small + big if upper else big
+    t = numerator / (denominator if denominator > 0.0 else 1.0)  # |t| <= 0.66
     z = t * t
     p = (((_AT_P0 * z + _AT_P1) * z + _AT_P2) * z + _AT_P3) * z + _AT_P4
     q = ((((z + _AT_Q0) * z + _AT_Q1) * z + _AT_Q2) * z + _AT_Q3) * z + _AT_Q4

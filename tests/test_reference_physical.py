@@ -122,14 +122,15 @@ def test_springs_are_the_gradient_of_potential_energy(attitude, shape, slope_deg
         assert abs(total) < 1e-7 * (abs(kinetic) + 1e5), (roll, pitch, sink, total, kinetic)
 
 
-def test_rim_stop_on_a_leaning_torus_is_not_conservative():
-    # docs/physical.md scales the stop's engagement with the tire's extent below the hub,
-    # delta_s = delta_max E / R, and E changes with the lean: the stop's force (along n)
-    # is not the gradient of k_s (delta - delta_s)^2 / 2. Pinned so that a change of the
-    # spec or of this reading shows.
-    params = {**DEFAULTS, **CONSERVATIVE, "option_tire_shape": 1.0, "option_rim_stop": 1.0}
+@pytest.mark.parametrize("shape", [1, 2])
+def test_rim_stop_on_a_leaning_tire_is_conservative(shape):
+    # the rim is the tire's shape scaled about the hub and its force acts at its own
+    # contact point (docs/physical.md), so k_s (delta - delta_s)^2 / 2 is its energy even
+    # when E changes with the lean; with the force at the tire's contact point instead,
+    # this posture's energy rate is 0.2-75 % of the kinetic energy's.
+    params = {**DEFAULTS, **CONSERVATIVE, "option_tire_shape": float(shape), "option_rim_stop": 1.0}
     total, kinetic = _energy_rate(params, "quaternion", 10, 2, 2.6, np.random.default_rng(1))
-    assert abs(total) > 1e-3 * abs(kinetic)
+    assert abs(total) < 1e-7 * (abs(kinetic) + 1e5), (total, kinetic)
 
 
 def test_level_ride_wobble_conserves_energy_to_fourth_order():
@@ -182,9 +183,9 @@ def test_listing_normal_reverses_below_the_ground():
     veh = rp.vehicle_arrays(params)
     hub = np.array([0.0, -8.0, 1.0])  # 1 in below the ground
     u = np.array([0.0, -1.0, 0.0])
-    rho, force, normal, contact = rp.tire_force(hub, np.zeros(3), np.zeros(3), u, veh)
+    rho, force, normal, contact, _ = rp.tire_force(hub, np.zeros(3), np.zeros(3), u, veh)
     assert contact and force[2] > 0 and normal < 0  # pushes the hub further down
     np.testing.assert_array_equal(rho, [0.0, 0.0, -1.0])
     ground = rp.vehicle_arrays({**params, "option_tire_normal": 1.0})
-    _, force, normal, _ = rp.tire_force(hub, np.zeros(3), np.zeros(3), u, ground)
+    _, force, normal, _, _ = rp.tire_force(hub, np.zeros(3), np.zeros(3), u, ground)
     assert force[2] < 0 and normal == pytest.approx(50.0)  # k (R + 1)

@@ -77,10 +77,23 @@ def summary_frame(raw, packed, dt_s):
         "first_liftoff_tire": pd.array(first_tire, dtype="str"),
         "commanded_axle_speed_rpm": packed.peak * n_max_rpm,
     }
+    if "final_q0" in col:  # the quaternion variant: z-y-x angles of its final attitude
+        frame.update(_final_euler_angles(col["final_q0"], col["final_q1"], col["final_q2"],
+                                         col["final_q3"]))
     for name in SUMMARY_COLUMNS:
         if name not in frame:
             frame[name] = col[name]
     return pd.DataFrame({name: frame[name] for name in SUMMARY_COLUMNS})
+
+
+def _final_euler_angles(q0, q1, q2, q3):
+    """final_roll/pitch/yaw_rad: z-y-x angles (principal branch, rad) of unit quaternions."""
+    a31 = 2 * (q1 * q3 - q0 * q2)
+    return {
+        "final_roll_rad": np.arctan2(2 * (q2 * q3 + q0 * q1), 1 - 2 * (q1 * q1 + q2 * q2)),
+        "final_pitch_rad": np.arcsin(np.clip(-a31, -1.0, 1.0)),
+        "final_yaw_rad": np.arctan2(2 * (q1 * q2 + q0 * q3), 1 - 2 * (q2 * q2 + q3 * q3)),
+    }
 
 
 def rollout_inputs_frame(rollouts, dt_s):
@@ -96,8 +109,15 @@ def rollout_inputs_frame(rollouts, dt_s):
         "dt_s": np.full(len(rollouts), float(dt_s)),
     }
     for name in names:
-        frame[name] = [float(r.overrides[name]) if name in r.overrides else np.nan for r in rollouts]
+        frame[name] = [_number(r, name) if name in r.overrides else np.nan for r in rollouts]
     return pd.DataFrame(frame)
+
+
+def _number(rollout, name):
+    """The rollout's value of parameter name as a number (an option's choice as its code)."""
+    parameters = {p.name: p for p in variant(rollout.model).parameters}
+    value = rollout.overrides[name]
+    return float(parameters[name].code_of(value) if name in parameters else value)
 
 
 def _groups(rollouts):

@@ -12,7 +12,7 @@ import numpy as np
 from numba import njit
 
 from ...flags import FAST
-from ...trig import atan2, sin_cos
+from ...trig import atan2
 
 _TWO_PI = 2.0 * math.pi
 _INV_TWO_PI = 1.0 / _TWO_PI
@@ -44,17 +44,14 @@ def quaternion_rates(q0, q1, q2, q3, wx, wy, wz):
 
 
 @njit(inline="always", **FAST)
-def euler_matrix(roll, pitch, yaw):
-    """A = Rz(yaw) Ry(pitch) Rx(roll), as the listing's sixwh_makeA, and the sines and
-    cosines of roll and pitch (for the Euler rates)."""
-    sphi, cphi = sin_cos(roll)
-    sth, cth = sin_cos(pitch)
-    spsi, cpsi = sin_cos(yaw)
+def euler_matrix(sphi, cphi, sth, cth, spsi, cpsi):
+    """A = Rz(yaw) Ry(pitch) Rx(roll) from the angles' sines and cosines, as the
+    listing's sixwh_makeA."""
     b13 = cpsi * sth
     b23 = spsi * sth
     return (cpsi * cth, -spsi * cphi + b13 * sphi, -spsi * -sphi + b13 * cphi,
             spsi * cth, cpsi * cphi + b23 * sphi, cpsi * -sphi + b23 * cphi,
-            -sth, cth * sphi, cth * cphi, sphi, cphi, sth, cth)
+            -sth, cth * sphi, cth * cphi)
 
 
 @njit(inline="always", **FAST)
@@ -73,9 +70,10 @@ def _near(angle, previous):
 
 
 @njit(inline="always", **FAST)
-def reported_roll_pitch(a31, a32, a33, roll_before, pitch_before):
-    """z-y-x roll and pitch of A (rad) on the branch nearest the previous report."""
-    pitch = atan2(-a31, math.sqrt(a32 * a32 + a33 * a33))
+def reported_roll_pitch(a31, a32, a33, cos_pitch, roll_before, pitch_before):
+    """z-y-x roll and pitch of A (rad) on the branch nearest the previous report;
+    cos_pitch is sqrt(a32^2 + a33^2)."""
+    pitch = atan2(-a31, cos_pitch)
     roll = atan2(a32, a33)
     pitch1 = _near(pitch, pitch_before)
     roll1 = _near(roll, roll_before)

@@ -19,6 +19,7 @@ from numba import njit
 from ...flags import FAST
 from ...layout import CONTROL, LANES, OUTPUT
 from ...throttle import throttle_at
+from ...trig import sin_cos
 from ..thesis.motor import motor_torque
 from .attitude import euler_matrix, euler_rates, quaternion_matrix, quaternion_rates, reported_roll_pitch
 from .hull import hull_forces, lowest_corner_height
@@ -34,6 +35,7 @@ from .layout import (
     TIRE_OUTPUT,
     TIRE_ROWS,
     TIRE_STRIDE,
+    TRIG,
     P,
     state_rows,
 )
@@ -75,6 +77,18 @@ assert _constants("quaternion") == dict(
 
 
 @_kernel(inline="always", **FAST)
+def euler_trig(W):
+    """Sines and cosines of the Euler angles into rows TRIG (the Euler-angle variant): one
+    inlined sine/cosine for the three angles, in its own lane loop, so it vectorizes."""
+    if not QUATERNION:
+        for angle in range(3):
+            for l in range(LANES):
+                sin_a, cos_a = sin_cos(W[(A0 + angle) * LANES + l])
+                W[(TRIG.sin_roll + 2 * angle) * LANES + l] = sin_a
+                W[(TRIG.cos_roll + 2 * angle) * LANES + l] = cos_a
+
+
+@_kernel(inline="always", **FAST)
 def attitude_and_rates(W, l, wx, wy, wz):
     """A into rows ATTITUDE, and the attitude states' rates into their rate rows."""
     if QUATERNION:
@@ -87,9 +101,10 @@ def attitude_and_rates(W, l, wx, wy, wz):
         W[(A0_RATE + 2) * LANES + l] = r2
         W[(A0_RATE + 3) * LANES + l] = r3
     else:
-        (a11, a12, a13, a21, a22, a23, a31, a32, a33,
-         sphi, cphi, sth, cth) = euler_matrix(W[A0 * LANES + l], W[(A0 + 1) * LANES + l],
-                                              W[(A0 + 2) * LANES + l])
+        sphi, cphi = W[TRIG.sin_roll * LANES + l], W[TRIG.cos_roll * LANES + l]
+        sth, cth = W[TRIG.sin_pitch * LANES + l], W[TRIG.cos_pitch * LANES + l]
+        a11, a12, a13, a21, a22, a23, a31, a32, a33 = euler_matrix(
+            sphi, cphi, sth, cth, W[TRIG.sin_yaw * LANES + l], W[TRIG.cos_yaw * LANES + l])
         r0, r1, r2 = euler_rates(sphi, cphi, sth, cth, wx, wy, wz)
         W[A0_RATE * LANES + l] = r0
         W[(A0_RATE + 1) * LANES + l] = r1
@@ -184,7 +199,8 @@ def tire_on_chassis(W, l, tire):
     ux = W[(row + SIDE.axle_x) * LANES + l]
     uy = W[(row + SIDE.axle_y) * LANES + l]
     uz = W[(row + SIDE.axle_z) * LANES + l]
-    fx, fy, fz, rx, ry, rz, load, in_contact = tire_contact(W, l, row, hx, hy, hz, vx, vy, vz)
+    fx, fy, fz, rx, ry, rz, smx, smy, smz, load, in_contact = tire_contact(
+        W, l, row, hx, hy, hz, vx, vy, vz)
     # the contact point from G: (H - G) + rho
     cx = gx_ + rx
     cy = gy_ + ry
@@ -193,11 +209,12 @@ def tire_on_chassis(W, l, tire):
     W[(out + TIRE_OUTPUT.fx_lbf) * LANES + l] = fx
     W[(out + TIRE_OUTPUT.fy_lbf) * LANES + l] = fy
     W[(out + TIRE_OUTPUT.fz_lbf) * LANES + l] = fz
-    W[(out + TIRE_OUTPUT.mx_g_in_lbf) * LANES + l] = cy * fz - cz * fy
-    W[(out + TIRE_OUTPUT.my_g_in_lbf) * LANES + l] = cz * fx - cx * fz
-    W[(out + TIRE_OUTPUT.mz_g_in_lbf) * LANES + l] = cx * fy - cy * fx
+    W[(out + TIRE_OUTPUT.mx_g_in_lbf) * LANES + l] = (cy * fz - cz * fy) + smx
+    W[(out + TIRE_OUTPUT.my_g_in_lbf) * LANES + l] = (cz * fx - cx * fz) + smy
+    W[(out + TIRE_OUTPUT.mz_g_in_lbf) * LANES + l] = (cx * fy - cy * fx) + smz
     W[(out + TIRE_OUTPUT.axle_torque_in_lbf) * LANES + l] = (
-        ux * (ry * fz - rz * fy) + uy * (rz * fx - rx * fz) + uz * (rx * fy - ry * fx))
+        ux * ((ry * fz - rz * fy) + smx) + uy * ((rz * fx - rx * fz) + smy)
+        + uz * ((rx * fy - ry * fx) + smz))
     W[(OUTPUT.normal_force_LF_lbf + tire) * LANES + l] = load
     W[(OUTPUT.contact_LF + tire) * LANES + l] = 1.0 if in_contact else 0.0
 
@@ -290,9 +307,10 @@ def assemble(W, l):
     W[OUTPUT.throttle_right * LANES + l] = tc_r
     W[OUTPUT.motor_torque_left_in_lbf * LANES + l] = torque_l
     W[OUTPUT.motor_torque_right_in_lbf * LANES + l] = torque_r
-    # heading: the body x axis's horizontal direction
-    heading_sq = a11 * a11 + a21 * a21
-    inv_heading = 1.0 / math.sqrt(heading_sq if heading_sq > _TINY else _TINY)
+    # heading: the body x axis's horizontal direction; |(a11, a21)| = |(a32, a33)| (A's
+    # first column and last row have the same a31)
+    cos_pitch = math.sqrt(a32 * a32 + a33 * a33)
+    inv_heading = 1.0 / (cos_pitch if cos_pitch > _TINY else _TINY)
     hdx, hdy = a11 * inv_heading, a21 * inv_heading
     W[OUTPUT.lateral_accel_ips2 * LANES + l] = -hdy * xdd + hdx * ydd
     W[OUTPUT.forward_speed_ips * LANES + l] = hdx * xd + hdy * yd
@@ -301,7 +319,7 @@ def assemble(W, l):
     W[OUTPUT.angular_speed_rad_per_s * LANES + l] = math.sqrt(wx * wx + wy * wy + wz * wz)
     W[OUTPUT.upright_cos * LANES + l] = a33
     if QUATERNION:
-        roll, pitch = reported_roll_pitch(a31, a32, a33, W[OUTPUT.roll_rad * LANES + l],
+        roll, pitch = reported_roll_pitch(a31, a32, a33, cos_pitch, W[OUTPUT.roll_rad * LANES + l],
                                           W[OUTPUT.pitch_rad * LANES + l])
     else:
         roll, pitch = W[A0 * LANES + l], W[(A0 + 1) * LANES + l]
@@ -314,6 +332,7 @@ def assemble(W, l):
 def derivative_block(W):
     """State derivative of every lane of a block at its stage time (row CONTROL.stage_t_s,
     s), into the rate rows, and the OUTPUT rows the event rules read."""
+    euler_trig(W)
     for l in range(LANES):
         kinematics(W, l)
     for tire in range(6):
@@ -338,6 +357,7 @@ def derivative_block(W):
 def position_rates_block(W):
     """Rates of the position states from the current state, into the rate rows (for
     semi-implicit Euler): velocity of G, attitude rates, wheel speeds."""
+    euler_trig(W)
     for l in range(LANES):
         wx, wy, wz = W[WX * LANES + l], W[(WX + 1) * LANES + l], W[(WX + 2) * LANES + l]
         attitude_and_rates(W, l, wx, wy, wz)

@@ -66,6 +66,8 @@ CORNER_FROM_G = _rows.span(3 * 8)
 """Hull corner k from G, body axes (in): rows CORNER_FROM_G + 3 k + (0, 1, 2)."""
 
 # Kinematics of the current stage, shared by the six tires.
+TRIG = _rows.group("Trig", ("sin_roll", "cos_roll", "sin_pitch", "cos_pitch", "sin_yaw", "cos_yaw"))
+"""Sines and cosines of the Euler angles (the Euler-angle variant), in the states' order."""
 ATTITUDE = _rows.group("Attitude", ("a11", "a12", "a13", "a21", "a22", "a23", "a31", "a32", "a33"))
 """A, body to global."""
 ATTITUDE_RATE = _rows.group("AttitudeRate", (

@@ -68,8 +68,12 @@ EXTRA = (
               "assumed per corner: damping ratio ~0.4 on 4 corners", "non_negative"),
     Parameter("hull_friction_coeff", "1", 0.5, "assumed: plastic or aluminium on pavement",
               "non_negative"),
-    Parameter("hull_friction_saturation_speed_ips", "in/s", 1.0,
-              "assumed: regularized Coulomb friction reaches its full value at 1 in/s", "positive"),
+    Parameter("hull_friction_saturation_speed_ips", "in/s", 10.0,
+              "chosen: regularized Coulomb friction reaches its full value at 10 in/s. Below it the "
+              "friction is a damper of rate mu f g_c / (m V); with 1 in/s an impact's corner load "
+              "took that rate past rk4's stability limit at 1 ms (2.8/dt) and a wheelie's landing "
+              "amplified rounding by 1e12; at 10 in/s the rate stays below 1/dt up to 1200 lbf",
+              "positive"),
     Parameter("initial_height_in", "in", 0.0,
               "G starts at its upright static ride height raised by this (a drop test)"),
     Parameter("initial_roll_deg", "deg", 0.0, "initial roll about G (180: upside down)"),
@@ -113,6 +117,14 @@ def check_parameters(params, where=""):
         if not params[high] > params[low]:
             raise ValueError(f"hull extent {high} - {low} = {params[high] - params[low]:g} in "
                              f"must be positive{suffix}")
+    for axis, low, high in (("x", "hull_rear_x_in", "hull_front_x_in"), ("y", "hull_left_y_in", "hull_right_y_in"),
+                            ("z", "hull_top_z_in", "hull_bottom_z_in")):
+        g = params[f"cg_{axis}_in"]
+        if not params[low] < g < params[high]:
+            raise ValueError(
+                f"the hull must enclose G: cg_{axis}_in = {g:g} in is not between {low} = "
+                f"{params[low]:g} and {high} = {params[high]:g} in (body axes from D, z down); "
+                f"move the hull's side or G{suffix}")
     sink_in = params["chassis_mass_lbm"] / (6 * params["tire_stiffness_lbf_per_in"])
     if not sink_in < radius:
         raise ValueError(

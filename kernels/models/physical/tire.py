@@ -29,7 +29,7 @@ def side_shape(ux, uy, uz, dx, dz, radius, half_width, torus, disc):
     ey = (0.0 - c * uy) * inv_s
     ez = (dz - c * uz) * inv_s
     ring = radius - half_width
-    sigma = 1.0 if c >= 0.0 else -1.0
+    sigma = (1.0 if c > 0.0 else 0.0) - (1.0 if c < 0.0 else 0.0)  # a level disc: its tread's centre
     # sphere R d; torus (R - r) e + r d; disc R e + r sigma u
     ox = radius * dx
     oy = 0.0
@@ -54,8 +54,9 @@ def tire_contact(W, l, side_row, hx, hy, hz, vx, vy, vz):
     wheel angular velocity and shape, ``layout.SIDE``), the hub position H (in) and
     velocity (in/s). The tire's parameters and options are the lane's.
 
-    Returns fx, fy, fz (lbf), the lever rho = C - H (in), the reported load (lbf) and
-    whether the tire touches the ground.
+    Returns the force at the contact point C, fx, fy, fz (lbf), its lever rho = C - H
+    (in), the rim stop's extra moment (in*lbf, global: its force acts at the rim's contact
+    point, not at C), the reported load (lbf) and whether the tire touches the ground.
     """
     wx = W[(side_row + SIDE.wheel_wx) * LANES + l]
     wy = W[(side_row + SIDE.wheel_wy) * LANES + l]
@@ -101,11 +102,14 @@ def tire_contact(W, l, side_row, hx, hy, hz, vx, vy, vz):
     rz = oz + deflection * nz_g if ground_normal else rho_z_listing
 
     v_nor = nx * vx + nz * vz
-    f_nor = stiffness * deflection - damping * v_nor
+    f_tire = stiffness * deflection - damping * v_nor
+    f_tire = (f_tire if f_tire > 0.0 else 0.0) if unilateral else f_tire
+    # the rim: the tire's shape scaled about the hub by 1 - rim_fraction
     stop = rim_fraction * extent
-    stop_force = stop_stiffness * (deflection - stop) - stop_damping * v_nor
-    f_nor = f_nor + stop_force if rim_stop & (deflection > stop) else f_nor
-    f_nor = (f_nor if f_nor > 0.0 else 0.0) if unilateral else f_nor
+    f_stop = stop_stiffness * (deflection - stop) - stop_damping * v_nor
+    f_stop = (f_stop if f_stop > 0.0 else 0.0) if unilateral else f_stop
+    f_stop = f_stop if rim_stop & (deflection > stop) else 0.0
+    f_nor = f_tire + f_stop
 
     # rolling direction: -(w x rho) along the ground (the axle's u x rho when still)
     ax = wx if spinning else ux
@@ -151,4 +155,13 @@ def tire_contact(W, l, side_row, hx, hy, hz, vx, vy, vz):
     fy = fy if in_contact else 0.0
     fz = fz if in_contact else 0.0
     load = load if in_contact else 0.0
-    return fx, fy, fz, rx, ry, rz, load, in_contact
+    # the rim's contact point is C - rim_fraction o_t (o_t: o along the ground): the
+    # stop's force there is f_stop n at C plus the moment (-rim_fraction o_t) x f_stop n
+    along_o = ox * nx + oz * nz
+    sx = -rim_fraction * (ox - along_o * nx)
+    sy = -rim_fraction * oy
+    sz = -rim_fraction * (oz - along_o * nz)
+    stop_mx = (sy * nz) * f_stop
+    stop_my = (sz * nx - sx * nz) * f_stop
+    stop_mz = (-sy * nx) * f_stop
+    return fx, fy, fz, rx, ry, rz, stop_mx, stop_my, stop_mz, load, in_contact
