@@ -178,8 +178,10 @@ def test_first_order_integrators_gain_energy_on_the_free_body(method):
     velocities do not depend on the positions."""
     params = vehicle_parameters(FREE_BODY, model="physical")
     frame = trajectory(Rollout(FREE_PLAN, 1.0, FREE_BODY, model="physical", integrator=method), every=10)
-    energy, _, _ = _invariants(frame, params)
+    energy, _, q_norm = _invariants(frame, params)
     assert (energy / energy[0] - 1).max() > 1e-3
+    # each step's (1 + (w dt / 2)^2) growth of |q| is projected away
+    assert np.abs(q_norm - 1).max() <= 1e-12
     assert variant("physical").default_integrator == "rk4"
 
 
