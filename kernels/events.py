@@ -1,10 +1,16 @@
 """Event rules on a lane's state and the outputs its derivative computed there.
 
 Shared by every variant (they read only ``layout.OUTPUT`` rows): a tire lifts off when
-it leaves the ground after having touched it; the vehicle overturns when |roll|
-passes the lane's overturn angle and pitches over when |pitch| passes 90 deg. Times
-are first times, s; ``NOT_YET`` (-1) until then. Extremes and minimum loads are kept
-up to an overturn, past which the thesis's body falls through the ground.
+it leaves the ground after having touched it; the vehicle tips up when the three tires
+of one side are lifting off at once (each off the ground after touching it); it
+overturns when |roll| passes the lane's overturn angle and pitches over when |pitch|
+passes 90 deg. Times are first times, s; ``NOT_YET`` (-1) until then. At each event's
+first time the summary keeps a snapshot of the motion (forward speed, wheel speeds,
+lateral acceleration). After an overturn the vehicle is at rest once its speed and
+angular speed have stayed below ``REST_SPEED_IPS`` and ``REST_RATE_RAD_PER_S`` for
+``REST_HOLD_S``; the summary keeps when that quiet interval began and how the vehicle
+lies (``REST_POSITIONS``). Extremes and minimum loads are kept up to an overturn, past
+which the thesis's body falls through the ground (so it never comes to rest).
 """
 
 import math
@@ -20,13 +26,29 @@ from .layout import (
     NOT_YET,
     OUTPUT,
     PITCHOVER_RAD,
+    REST_HOLD_S,
+    REST_POSITION,
+    REST_RATE_RAD_PER_S,
+    REST_SPEED_IPS,
+    REST_UPRIGHT_COS,
     STATUS,
     SUMMARY,
     TOUCHED,
+    snapshot_fields,
 )
 
 _RAD_S_TO_RPM = 60.0 / (2.0 * math.pi)
 _RAD_TO_DEG = 180.0 / math.pi
+
+_EVENT_TIMES = (SUMMARY.first_liftoff_time_s, SUMMARY.tipup_time_s, SUMMARY.overturn_time_s,
+                SUMMARY.pitchover_time_s)
+_SNAPSHOTS = (SUMMARY.forward_speed_at_liftoff_ips, SUMMARY.forward_speed_at_tipup_ips,
+              SUMMARY.forward_speed_at_overturn_ips, SUMMARY.forward_speed_at_pitchover_ips)
+"""Each event's time row and the first of its snapshot rows (``layout.snapshot_fields``)."""
+_SNAPSHOT_ROWS = len(snapshot_fields("event"))
+_WHEELS = float(REST_POSITION.wheels)
+_SIDE = float(REST_POSITION.side)
+_ROOF = float(REST_POSITION.roof)
 
 
 @njit(inline="always", **FAST)
@@ -50,6 +72,46 @@ def _tire_events(W, l, j, t, active, before_overturn):
 
 
 @njit(inline="always", **FAST)
+def _first_time(W, l, time_row, snapshot_row, happening, t, forward_ips, left_rpm, right_rpm,
+                lateral_g):
+    """Record an event's first time (s) in ``time_row`` and the motion then in the four
+    rows from ``snapshot_row`` (``layout.snapshot_fields``: forward speed in/s, left and
+    right wheel speeds rpm, lateral acceleration g); True at that first time."""
+    event_t = W[time_row * LANES + l]
+    first = happening & (event_t < 0.0)
+    W[time_row * LANES + l] = t if first else event_t
+    at = snapshot_row * LANES + l
+    W[at] = forward_ips if first else W[at]
+    W[at + LANES] = left_rpm if first else W[at + LANES]
+    W[at + 2 * LANES] = right_rpm if first else W[at + 2 * LANES]
+    W[at + 3 * LANES] = lateral_g if first else W[at + 3 * LANES]
+    return first
+
+
+@njit(inline="always", **FAST)
+def _record_rest(W, l, t, active, overturned, dt_s):
+    """After an overturn: the running quiet interval (both speeds below their rest limits)
+    and, once it has lasted ``REST_HOLD_S``, the rest time (its start, s) and position."""
+    quiet = (active & overturned
+             & (W[OUTPUT.speed_ips * LANES + l] < REST_SPEED_IPS)
+             & (W[OUTPUT.angular_speed_rad_per_s * LANES + l] < REST_RATE_RAD_PER_S))
+    since = W[CONTROL.quiet_since_s * LANES + l]
+    since = t if quiet & (since < 0.0) else since
+    since = NOT_YET if active & (not quiet) else since
+    W[CONTROL.quiet_since_s * LANES + l] = since
+    # half a step of slack: t - since is a whole number of steps, up to rounding
+    rest_t = W[SUMMARY.rest_time_s * LANES + l]
+    at_rest = quiet & (t - since > REST_HOLD_S - 0.5 * dt_s) & (rest_t < 0.0)
+    W[SUMMARY.rest_time_s * LANES + l] = since if at_rest else rest_t
+    upright = W[OUTPUT.upright_cos * LANES + l]
+    position = _SIDE
+    position = _WHEELS if upright > REST_UPRIGHT_COS else position
+    position = _ROOF if upright < -REST_UPRIGHT_COS else position
+    code = W[SUMMARY.rest_position_code * LANES + l]
+    W[SUMMARY.rest_position_code * LANES + l] = position if at_rest else code
+
+
+@njit(inline="always", **FAST)
 def _record_lane(W, l, dt_s):
     active = W[CONTROL.active * LANES + l] != 0.0
     t = W[CONTROL.t_s * LANES + l]
@@ -57,9 +119,16 @@ def _record_lane(W, l, dt_s):
     before_overturn = overturn_t < 0.0
     # ties go to the first in the listing's order LF, LM, LA, RF, RM, RA
     first_lifting = -1.0
-    for j in range(6):
-        lifting = _tire_events(W, l, j, t, active, before_overturn)
-        first_lifting = j if lifting & (first_lifting < 0.0) else first_lifting
+    tipping = False  # the three tires of one side lifting at once
+    # a loop per side with its own accumulator: one six-tire loop updating both sides'
+    # accumulators, masked by tire index, doubled the time of the event rules
+    for side in range(2):
+        side_up = True
+        for j in range(3 * side, 3 * side + 3):
+            lifting = _tire_events(W, l, j, t, active, before_overturn)
+            first_lifting = j if lifting & (first_lifting < 0.0) else first_lifting
+            side_up &= lifting
+        tipping |= side_up
 
     roll = W[OUTPUT.roll_rad * LANES + l]
     pitch = W[OUTPUT.pitch_rad * LANES + l]
@@ -72,32 +141,24 @@ def _record_lane(W, l, dt_s):
     W[SUMMARY.max_abs_pitch_deg * LANES + l] = (abs(pitch_deg) if keep & (abs(pitch_deg) > max_pitch)
                                                 else max_pitch)
 
-    lift_t = W[SUMMARY.first_liftoff_time_s * LANES + l]
-    first = active & (first_lifting >= 0.0) & (lift_t < 0.0)
+    forward = W[OUTPUT.forward_speed_ips * LANES + l]
+    left_rpm = W[OUTPUT.left_wheel_speed_rad_per_s * LANES + l] * _RAD_S_TO_RPM
+    right_rpm = W[OUTPUT.right_wheel_speed_rad_per_s * LANES + l] * _RAD_S_TO_RPM
+    lateral_g = W[OUTPUT.lateral_accel_ips2 * LANES + l] * W[CONTROL.inv_gravity_s2_per_in * LANES + l]
+    first = _first_time(W, l, SUMMARY.first_liftoff_time_s, SUMMARY.forward_speed_at_liftoff_ips,
+                        active & (first_lifting >= 0.0), t, forward, left_rpm, right_rpm, lateral_g)
     tire = W[SUMMARY.first_liftoff_tire_index * LANES + l]
-    v_fwd = W[SUMMARY.forward_speed_at_liftoff_ips * LANES + l]
-    n_left = W[SUMMARY.left_wheel_speed_at_liftoff_rpm * LANES + l]
-    n_right = W[SUMMARY.right_wheel_speed_at_liftoff_rpm * LANES + l]
-    a_lat = W[SUMMARY.lateral_accel_at_liftoff_g * LANES + l]
-    roll_at = W[SUMMARY.roll_at_liftoff_deg * LANES + l]
-    inv_gravity = W[CONTROL.inv_gravity_s2_per_in * LANES + l]
-    W[SUMMARY.first_liftoff_time_s * LANES + l] = t if first else lift_t
     W[SUMMARY.first_liftoff_tire_index * LANES + l] = first_lifting if first else tire
-    W[SUMMARY.forward_speed_at_liftoff_ips * LANES + l] = W[OUTPUT.forward_speed_ips * LANES + l] if first else v_fwd
-    W[SUMMARY.left_wheel_speed_at_liftoff_rpm * LANES + l] = (
-        W[OUTPUT.left_wheel_speed_rad_per_s * LANES + l] * _RAD_S_TO_RPM if first else n_left)
-    W[SUMMARY.right_wheel_speed_at_liftoff_rpm * LANES + l] = (
-        W[OUTPUT.right_wheel_speed_rad_per_s * LANES + l] * _RAD_S_TO_RPM if first else n_right)
-    W[SUMMARY.lateral_accel_at_liftoff_g * LANES + l] = (
-        W[OUTPUT.lateral_accel_ips2 * LANES + l] * inv_gravity if first else a_lat)
+    roll_at = W[SUMMARY.roll_at_liftoff_deg * LANES + l]
     W[SUMMARY.roll_at_liftoff_deg * LANES + l] = roll_deg if first else roll_at
-
-    threshold_rad = W[CONTROL.overturn_rad * LANES + l]
-    W[SUMMARY.overturn_time_s * LANES + l] = (
-        t if active & (abs(roll) > threshold_rad) & (overturn_t < 0.0) else overturn_t)
-    pitch_t = W[SUMMARY.pitchover_time_s * LANES + l]
-    W[SUMMARY.pitchover_time_s * LANES + l] = (
-        t if active & (abs(pitch) > PITCHOVER_RAD) & (pitch_t < 0.0) else pitch_t)
+    _first_time(W, l, SUMMARY.tipup_time_s, SUMMARY.forward_speed_at_tipup_ips,
+                active & tipping, t, forward, left_rpm, right_rpm, lateral_g)
+    overturning = _first_time(W, l, SUMMARY.overturn_time_s, SUMMARY.forward_speed_at_overturn_ips,
+                              active & (abs(roll) > W[CONTROL.overturn_rad * LANES + l]), t, forward,
+                              left_rpm, right_rpm, lateral_g)
+    _first_time(W, l, SUMMARY.pitchover_time_s, SUMMARY.forward_speed_at_pitchover_ips,
+                active & (abs(pitch) > PITCHOVER_RAD), t, forward, left_rpm, right_rpm, lateral_g)
+    _record_rest(W, l, t, active, (not before_overturn) | overturning, dt_s)
     # the step's distance, added when the step commits
     W[CONTROL.step_distance_in * LANES + l] = W[OUTPUT.ground_speed_ips * LANES + l] * dt_s
 
@@ -116,51 +177,58 @@ def event_stops(W, l):
     mode = W[CONTROL.exit_mode * LANES + l]
     return (((mode == EXIT.liftoff) & (W[SUMMARY.first_liftoff_time_s * LANES + l] >= 0.0))
             | ((mode == EXIT.overturn) & (W[SUMMARY.overturn_time_s * LANES + l] >= 0.0))
-            | ((mode == EXIT.pitchover) & (W[SUMMARY.pitchover_time_s * LANES + l] >= 0.0)))
+            | ((mode == EXIT.pitchover) & (W[SUMMARY.pitchover_time_s * LANES + l] >= 0.0))
+            | ((mode == EXIT.tipup) & (W[SUMMARY.tipup_time_s * LANES + l] >= 0.0)))
 
 
 @njit(**EXACT)
 def reset_summary(W, l):
-    """Lane l's summary before its first step."""
+    """Lane l's summary, and the event rules' own state, before its first step."""
     for row in SUMMARY:
         W[row * LANES + l] = 0.0
     W[SUMMARY.status_code * LANES + l] = STATUS.finished
-    for row in (SUMMARY.first_liftoff_time_s, SUMMARY.overturn_time_s, SUMMARY.pitchover_time_s,
-                SUMMARY.first_liftoff_tire_index):
+    for row in (*_EVENT_TIMES, SUMMARY.first_liftoff_tire_index, SUMMARY.rest_time_s):
         W[row * LANES + l] = NOT_YET
     for j in range(6):
         W[(SUMMARY.liftoff_time_LF_s + j) * LANES + l] = NOT_YET
         W[(SUMMARY.min_normal_force_LF_lbf + j) * LANES + l] = NO_LOAD_YET
+    W[CONTROL.quiet_since_s * LANES + l] = NOT_YET
 
 
 @njit(**EXACT)
 def finish_summary(W, l, out_row):
     """Classify lane l's run (the most severe status) and copy its summary into the
-    first ``len(SUMMARY)`` entries of out_row; events that did not happen are NaN."""
+    first ``len(SUMMARY)`` entries of out_row; events that did not happen are NaN, and
+    so are their snapshots."""
     for k in range(len(SUMMARY)):
         out_row[k] = W[(SUMMARY[0] + k) * LANES + l]
     col = SUMMARY[0]
     lifted = out_row[SUMMARY.first_liftoff_time_s - col] >= 0.0
+    # severity, most severe first: not the order of the codes, which only ever grow
     if W[CONTROL.diverged * LANES + l] != 0.0:
         status = STATUS.diverged
     elif out_row[SUMMARY.overturn_time_s - col] >= 0.0:
         status = STATUS.overturned
     elif out_row[SUMMARY.pitchover_time_s - col] >= 0.0:
         status = STATUS.pitched_over
+    elif out_row[SUMMARY.tipup_time_s - col] >= 0.0:
+        status = STATUS.tipped_up
     elif lifted:
         status = STATUS.lifted
     else:
         status = STATUS.finished
     out_row[SUMMARY.status_code - col] = status
-    for row in (SUMMARY.overturn_time_s, SUMMARY.pitchover_time_s):
-        if out_row[row - col] < 0.0:
-            out_row[row - col] = math.nan
+    for e in range(len(_EVENT_TIMES)):
+        if out_row[_EVENT_TIMES[e] - col] < 0.0:
+            out_row[_EVENT_TIMES[e] - col] = math.nan
+            for k in range(_SNAPSHOT_ROWS):
+                out_row[_SNAPSHOTS[e] - col + k] = math.nan
     if not lifted:
-        for row in (SUMMARY.first_liftoff_time_s, SUMMARY.first_liftoff_tire_index,
-                    SUMMARY.forward_speed_at_liftoff_ips, SUMMARY.left_wheel_speed_at_liftoff_rpm,
-                    SUMMARY.right_wheel_speed_at_liftoff_rpm, SUMMARY.lateral_accel_at_liftoff_g,
-                    SUMMARY.roll_at_liftoff_deg):
-            out_row[row - col] = math.nan
+        out_row[SUMMARY.first_liftoff_tire_index - col] = math.nan
+        out_row[SUMMARY.roll_at_liftoff_deg - col] = math.nan
+    if out_row[SUMMARY.rest_time_s - col] < 0.0:
+        out_row[SUMMARY.rest_time_s - col] = math.nan
+        out_row[SUMMARY.rest_position_code - col] = math.nan
     for j in range(6):
         if out_row[SUMMARY.liftoff_time_LF_s - col + j] < 0.0:
             out_row[SUMMARY.liftoff_time_LF_s - col + j] = math.nan

@@ -64,6 +64,7 @@ CONTROL = _rows.group("Control", (
     "diverged",        # 1.0 once a non-finite state was refused
     "inv_gravity_s2_per_in",  # 1 / the variant's gravity, for accelerations in g (set by its init_lane)
     "step_distance_in",  # horizontal distance of the step being taken, added when it commits
+    "quiet_since_s",   # start of the running quiet interval after an overturn (NOT_YET: not quiet), s
 ))
 TOUCHED = _rows.group("Touched", TIRES)  # 1.0 once the tire has touched the ground
 
@@ -95,18 +96,30 @@ RATE = _rows.span(MAX_STATES)       # its time derivative at the stage
 STAGE_START = _rows.span(MAX_STATES)  # integrator scratch: state at the step's start
 STAGE_SUM = _rows.span(MAX_STATES)    # integrator scratch: weighted sum of stage rates
 
+
+def snapshot_fields(event):
+    """Summary fields of the vehicle's motion at an event's first time, consecutive rows in
+    this order: forward speed of G (in/s), left and right wheel speeds (rpm), lateral
+    acceleration of G (g)."""
+    return (f"forward_speed_at_{event}_ips", f"left_wheel_speed_at_{event}_rpm",
+            f"right_wheel_speed_at_{event}_rpm", f"lateral_accel_at_{event}_g")
+
+
 SUMMARY_FIELDS = (
     "status_code",
     "steps_taken",
     "first_liftoff_time_s",
     "first_liftoff_tire_index",
-    "forward_speed_at_liftoff_ips",
-    "left_wheel_speed_at_liftoff_rpm",
-    "right_wheel_speed_at_liftoff_rpm",
-    "lateral_accel_at_liftoff_g",
+    *snapshot_fields("liftoff"),
     "roll_at_liftoff_deg",
+    "tipup_time_s",
+    *snapshot_fields("tipup"),
     "overturn_time_s",
+    *snapshot_fields("overturn"),
     "pitchover_time_s",
+    *snapshot_fields("pitchover"),
+    "rest_time_s",
+    "rest_position_code",
     "max_abs_roll_deg",
     "max_abs_pitch_deg",
     "distance_travelled_in",
@@ -145,16 +158,46 @@ TRAJ_OUTPUTS = (OUTPUT.throttle_left, OUTPUT.throttle_right, OUTPUT.motor_torque
 """OUTPUT rows recorded in a trajectory row after the state, in ``trajectory_names`` order."""
 
 # ---- codes ------------------------------------------------------------------------------
-STATUS_NAMES = ("finished", "lifted", "overturned", "diverged", "pitched_over")
+STATUS_NAMES = ("finished", "lifted", "overturned", "diverged", "pitched_over", "tipped_up")
 """finished: every tire on the ground throughout; lifted: a tire left the ground after
 touching it; overturned: |roll| passed the overturn angle; diverged: the state became
 non-finite (frozen at its last finite value); pitched_over: |pitch| passed 90 deg
-(flipped end over end) without a roll overturn."""
+(flipped end over end) without a roll overturn; tipped_up: the three tires of one side
+were off the ground at once, each after touching it, without a pitch-over or overturn.
+
+A rollout's status is the most severe that applies: diverged > overturned >
+pitched_over > tipped_up > lifted > finished (``kernels.events.finish_summary``).
+Codes are positions here and never change: a new status is appended."""
 STATUS = namedtuple("Status", STATUS_NAMES)(*range(len(STATUS_NAMES)))
 
-EXIT_MODES = ("never", "liftoff", "overturn", "pitchover")
-"""never: run to the end of the plan; otherwise stop a lane at that event."""
+EXIT_MODES = ("never", "liftoff", "overturn", "pitchover", "tipup")
+"""never: run to the end of the plan; otherwise stop a lane at that event (liftoff: the
+first tire lift-off; overturn, pitchover: as the statuses; tipup: the three tires of one
+side off the ground at once). Codes are positions here: a new mode is appended."""
 EXIT = namedtuple("Exit", EXIT_MODES)(*range(len(EXIT_MODES)))
 
 PITCHOVER_RAD = 1.5707963267948966
 """|pitch| beyond which a vehicle has flipped end over end, rad (90 deg)."""
+
+REST_SPEED_IPS = 0.5
+"""|velocity of G| (3-D) below which an overturned vehicle may be at rest, in/s: small
+against the speed of a vehicle rolling over (G moves at 65 to 90 in/s as the thesis
+model's J-turn, lane change and circle overturn)."""
+
+REST_RATE_RAD_PER_S = 0.05
+"""|angular velocity| below which an overturned vehicle may be at rest, rad/s (about
+3 deg/s): small against the 6 to 8 rad/s of the thesis model's overturns."""
+
+REST_HOLD_S = 0.25
+"""How long both speeds must stay below their limits, without a break, for an overturned
+vehicle to be at rest, s: long enough that the apex of a bounce or the turning point of
+a rocking body (where both speeds pass near zero for a few steps) does not count."""
+
+REST_POSITIONS = ("wheels", "side", "roof")
+"""How an overturned vehicle came to rest, by the upright cosine (``OUTPUT.upright_cos``)
+when rest is declared: wheels: above cos 45 deg; roof: below -cos 45 deg; side: between.
+Codes are positions here."""
+REST_POSITION = namedtuple("RestPosition", REST_POSITIONS)(*range(len(REST_POSITIONS)))
+
+REST_UPRIGHT_COS = 0.7071067811865476
+"""cos 45 deg: the upright cosine bounding "wheels" (above) and "roof" (below its negative)."""

@@ -22,7 +22,7 @@ def _groups(module):
 def test_every_row_belongs_to_one_quantity():
     rows = []
     for name, group in {**_groups(layout), **_groups(thesis_layout)}.items():
-        if name in ("STATUS", "EXIT", "TIRE_OUTPUT", "COLUMN", "Y", "YD"):
+        if name in ("STATUS", "EXIT", "REST_POSITION", "TIRE_OUTPUT", "COLUMN", "Y", "YD"):
             continue  # codes and offsets, not rows; Y and YD name rows of STATE and RATE
         rows.extend(group)
     spans = [(layout.STATE, layout.MAX_STATES), (layout.RATE, layout.MAX_STATES),

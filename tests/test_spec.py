@@ -111,7 +111,7 @@ def test_plans_may_come_from_plan_files(tmp_path):
 @pytest.mark.parametrize("text, message", [
     ("[sweep]\ndt = 0.001\n", r"unknown key 'dt' in \[sweep\]; known keys: name, description, model, integrator, dt_s"),
     ("[grid\n", r"is not valid TOML"),
-    ("[sweep]\nexit_at = 'sometimes'\n", r"exit_at must be one of never, liftoff, overturn, pitchover, got 'sometimes'"),
+    ("[sweep]\nexit_at = 'sometimes'\n", r"exit_at must be one of never, liftoff, overturn, pitchover, tipup, got 'sometimes'"),
     ("[sweep]\nchunk_size = 0\n", r"chunk_size must be an integer >= 1, got 0"),
     ("[sweep]\ndt_s = '1 ms'\n", r"dt_s must be a number, got '1 ms'"),
     ("[[plans]]\nname = 'p'\ntimes_s = [0.0, 1.0]\nleft = [0, 1]\n", r"\[\[plans\]\] entry 0: plan needs 'right'"),

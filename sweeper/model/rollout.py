@@ -21,7 +21,8 @@ class Rollout:
     ``maneuver`` is a plan name (see ``sweeper.plan_names()``) or a Plan;
     ``peak_throttle`` multiplies the plan's entries (the listing's ``speed``; values
     beyond 1 are allowed, the thesis uses 1.02); ``exit_at`` is "never", "liftoff",
-    "overturn" or "pitchover": stop the rollout at that event. ``model`` names a
+    "overturn", "pitchover" or "tipup" (``kernels.layout.EXIT_MODES``): stop the rollout
+    at that event. ``model`` names a
     registered model variant (``kernels.models.VARIANTS``) and ``integrator`` a
     registered integrator (``kernels.integrators.INTEGRATORS``); None takes the
     variant's default (`thesis`: the listing's explicit Euler).

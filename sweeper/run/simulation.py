@@ -18,6 +18,7 @@ _KERNEL_TO_SUMMARY = {
     "status_code": ("status",),
     "steps_taken": ("simulated_time_s",),
     "first_liftoff_tire_index": ("first_liftoff_tire", "commanded_axle_speed_rpm"),
+    "rest_position_code": ("rest_position",),
 }
 """Kernel summary fields shown under another name (or followed by a derived column)."""
 
@@ -69,6 +70,10 @@ def summary_frame(raw, packed, dt_s):
     tires = np.asarray(layout.TIRES, dtype=object)
     first_tire = np.where(np.isnan(tire_index), None,
                           tires[np.nan_to_num(tire_index, nan=0).astype(np.int64)])
+    rest_code = col["rest_position_code"]
+    rest_positions = np.asarray(layout.REST_POSITIONS, dtype=object)
+    rest_position = np.where(np.isnan(rest_code), None,
+                             rest_positions[np.nan_to_num(rest_code, nan=0).astype(np.int64)])
     n_max_rpm = packed.params[:, entry.param_names.index("motor_no_load_speed_rpm")]
     frame = {
         # text columns get pandas' string dtype whatever they hold: missing is NaN
@@ -76,6 +81,7 @@ def summary_frame(raw, packed, dt_s):
         "simulated_time_s": col["steps_taken"] * dt_s,
         "first_liftoff_tire": pd.array(first_tire, dtype="str"),
         "commanded_axle_speed_rpm": packed.peak * n_max_rpm,
+        "rest_position": pd.array(rest_position, dtype="str"),
     }
     for name in SUMMARY_COLUMNS:
         if name not in frame:
@@ -126,8 +132,10 @@ def simulate(rollouts, dt_s=THESIS_DT_S, overturn_roll_deg=DEFAULT_OVERTURN_ROLL
     -------
     pandas.DataFrame
         The rollouts' input columns, then ``SUMMARY_COLUMNS``. ``status`` is one of
-        "finished", "lifted", "overturned", "diverged", "pitched_over"; times of events
-        that did not happen are NaN.
+        "finished", "lifted", "overturned", "diverged", "pitched_over", "tipped_up" (the
+        most severe that applies, see ``kernels.layout.STATUS_NAMES``); ``rest_position``
+        is "wheels", "side" or "roof" (missing: not at rest after an overturn). Times of
+        events that did not happen, and the values at them, are NaN.
     """
     rollouts = [rollouts] if isinstance(rollouts, Rollout) else list(rollouts)
     check_run_settings(dt_s, overturn_roll_deg)

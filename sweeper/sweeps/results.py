@@ -18,7 +18,8 @@ from ..run.simulation import SUMMARY_COLUMNS, summary_frame
 INPUT_COLUMNS = ("rollout_id", "maneuver", "peak_throttle", "exit_at", "model", "integrator", "dt_s",
                  *PARAM_NAMES)
 RESULT_COLUMNS = INPUT_COLUMNS + tuple(SUMMARY_COLUMNS)
-STRING_COLUMNS = ("maneuver", "exit_at", "model", "integrator", "status", "first_liftoff_tire")
+STRING_COLUMNS = ("maneuver", "exit_at", "model", "integrator", "status", "first_liftoff_tire",
+                  "rest_position")
 
 assert len(set(RESULT_COLUMNS)) == len(RESULT_COLUMNS), "input and summary column names collide"
 
