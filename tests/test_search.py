@@ -288,3 +288,77 @@ def test_pitchover_search_on_the_thesis_model():
     below = simulate(Rollout("jturn", float(row["critical_throttle_low"]),
                              {"cg_height_above_axle_in": 14.0, "tire_stiffness_lbf_per_in": 40.0})).iloc[0]
     assert np.isnan(below["pitchover_time_s"]) or below["overturn_time_s"] < below["pitchover_time_s"]
+
+
+def tipup_runner(tipup_from, overturn_first_from, pitchover_first_from=9.0):
+    """A stand-in for run_packed: from ``tipup_from`` up a rollout lifts off at 1.0 s and tips
+    up at 1.3 s; from ``overturn_first_from`` up it overturns at 1.1 s, before the tip-up
+    (and from ``pitchover_first_from`` it pitches over at 1.2 s instead). Exit modes stop
+    nothing here: each probe records every event."""
+    def run(packed, dt_s, overturn_roll_deg, n_threads=None):
+        names = variant(packed.model).result_names
+        out = np.full((len(packed), len(names)), np.nan)
+        col = {name: i for i, name in enumerate(names)}
+        tipped = packed.peak >= tipup_from
+        over = (packed.peak >= overturn_first_from) & (packed.peak < pitchover_first_from)
+        pitch = packed.peak >= pitchover_first_from
+        out[:, col["status_code"]] = np.select(
+            [over, pitch, tipped], [layout.STATUS.overturned, layout.STATUS.pitched_over, layout.STATUS.tipped_up],
+            layout.STATUS.finished)
+        out[:, col["steps_taken"]] = 6001
+        out[:, col["first_liftoff_time_s"]] = np.where(tipped, 1.0, np.nan)
+        out[:, col["first_liftoff_tire_index"]] = np.where(tipped, 5, np.nan)
+        out[:, col["liftoff_time_RA_s"]] = np.where(tipped, 1.0, np.nan)
+        out[:, col["tipup_time_s"]] = np.where(tipped, 1.3, np.nan)
+        out[:, col["overturn_time_s"]] = np.where(over, 1.1, np.nan)
+        out[:, col["pitchover_time_s"]] = np.where(pitch, 1.2, np.nan)
+        return out
+
+    return run
+
+
+def test_a_tipup_after_an_overturn_or_pitchover_does_not_count(monkeypatch):
+    # tips up from 0.5; from 0.8 it overturns first, from 1.2 it pitches over first
+    monkeypatch.setattr(search, "run_packed", tipup_runner(0.5, 0.8, 1.2))
+    result = find_critical_throttles([Configuration("jturn")], events=("tipup", "overturn"))
+    envelope = result.envelope.set_index("event")
+    row = envelope.loc["tipup"]
+    assert row["outcome"] == "found" and abs(row["critical_throttle"] - 0.5) <= TOL
+    assert row["event_time_s"] == row["tipup_time_s"] == 1.3
+    assert row["non_monotone"] and row["interrupted_by"] == "overturn"
+    ends = result.transitions.query("event == 'tipup' and kind == 'end'")
+    assert ends["status_without_event"].tolist() == ["overturn"]
+    # the scan stops at the overturn, the last event searched; the tip-up search's own probes at it
+    assert set(result.probes.loc[result.probes["round"] == 0, "exit_at"]) == {"overturn"}
+    assert set(result.probes.loc[result.probes["purpose"] == "bisection tipup", "exit_at"]) == {"tipup"}
+    top = result.probes[result.probes["peak_throttle"] == 1.5].iloc[0]
+    assert not top["tipup_seen"] and not top["overturn_seen"] and top["pitchover_seen"]
+    assert result.probes["tipup_seen"].dtype == "boolean"
+
+
+def test_a_probe_stopped_at_its_tipup_cannot_tell_a_later_overturn():
+    summary = pd.DataFrame({"first_liftoff_time_s": [1.0, 1.0, 1.0, np.nan], "tipup_time_s": [1.3, 1.3, np.nan, np.nan],
+                            "overturn_time_s": [np.nan, 1.1, np.nan, np.nan],
+                            "pitchover_time_s": [np.nan] * 4})
+    exits = ["tipup"] * 4
+    seen, known = search._seen(summary, "overturn", exits)
+    # stopped at the tip-up: a later overturn is unknown; one recorded before it is seen
+    assert known.tolist() == [False, True, True, True] and seen.tolist() == [False, True, False, False]
+    seen, known = search._seen(summary, "tipup", exits)
+    assert known.all() and seen.tolist() == [True, False, False, False]
+    seen, known = search._seen(summary, "liftoff", exits)
+    assert known.all() and seen.tolist() == [True, True, True, False]
+    seen, known = search._seen(summary, "tipup", ["liftoff"] * 4)
+    assert known.tolist() == [True, True, False, True]
+
+
+def test_tipup_search_on_the_thesis_model():
+    # stiff tires: the J-turn tips a side up at a few degrees of roll, from about throttle 1.01
+    stiff = {"tire_stiffness_lbf_per_in": 20.0}
+    result = find_critical_throttles([Configuration("jturn", stiff)], events=("tipup",))
+    row = result.envelope.iloc[0]
+    assert row["outcome"] == "found"
+    above, below = simulate([Rollout("jturn", float(row["critical_throttle_high"]), stiff),
+                             Rollout("jturn", float(row["critical_throttle_low"]), stiff)]).itertuples()
+    assert above.status == "tipped_up" and above.tipup_time_s == row["event_time_s"]
+    assert below.status == "lifted" and np.isnan(below.tipup_time_s)

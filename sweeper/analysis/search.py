@@ -1,4 +1,4 @@
-"""Critical-throttle search: the smallest peak throttle at which a tire lifts off or the vehicle flips.
+"""Critical-throttle search: the smallest peak throttle at which a tire lifts off, a side tips up or the vehicle flips.
 
 For every configuration (a maneuver and a set of parameter overrides) and every event
 searched, a coarse scan over the throttle range brackets the first transition from
@@ -9,11 +9,14 @@ both cores busy. Probes stop early (``exit_at``): a coarse-scan probe, shared by
 configuration's searches, at the last event searched; a bisection probe at its own.
 
 Events (``EVENTS``): ``liftoff`` (a tire leaves the ground), ``overturn`` (|roll|
-passes the overturn angle) and ``pitchover`` (|pitch| passes 90 deg: flipped end over
-end). Overturn and pitch-over each end a rollout physically (past either, the thesis
-model's Euler angles or its ground contact stop meaning anything), so a probe shows
-the one that came first: a vehicle that pitches over and later reaches 90 deg of roll
-has pitched over, not overturned.
+passes the overturn angle), ``pitchover`` (|pitch| passes 90 deg: flipped end over
+end) and ``tipup`` (the three tires of one side off the ground at once). Overturn and
+pitch-over each end a rollout physically (past either, the thesis model's Euler
+angles or its ground contact stop meaning anything), so a probe shows the one that
+came first: a vehicle that pitches over and later reaches 90 deg of roll has pitched
+over, not overturned. For the same reason a tip-up counts only if no overturn or
+pitch-over came before it (the thesis model's |roll| can pass 90 deg while a tire of
+each side still touches the ground, e.g. pitched nose down with both front tires in contact).
 
 What the scan guarantees: its throttles are evenly spaced, at most ``coarse_step``
 apart, from the bottom to the top of the range, so every throttle interval wider
@@ -39,7 +42,7 @@ probed throttles, one showing the event and the other not) is listed:
 ``non_monotone`` is True when a probe showed the event at one throttle and not at a
 higher one (an ``end`` transition); the reported threshold is then that of the first
 onset, and ``interrupted_by`` says what the probes just above each end did instead:
-``pitchover`` or ``overturn`` (the other terminal event came first), ``divergence``,
+``pitchover`` or ``overturn`` (that terminal event came first), ``divergence``,
 or ``plan end`` (the plan ran out first).
 A probe whose state diverged counts as showing the event only if the event came
 before the divergence; ``n_diverged_probes`` says how many there were.
@@ -59,15 +62,20 @@ from ..model.thesis_vehicle import THESIS_DT_S
 from ..model.vehicle import vehicle_parameters
 from ..run.simulation import DEFAULT_OVERTURN_ROLL_DEG, run_packed, summary_frame
 
-EVENTS = ("liftoff", "overturn", "pitchover")
+EVENTS = ("liftoff", "overturn", "pitchover", "tipup")
 """Events a search can look for: a tire leaving the ground, |roll| beyond the overturn angle,
-|pitch| beyond 90 deg."""
+|pitch| beyond 90 deg, the three tires of one side off the ground at once."""
 
 DEFAULT_EVENTS = ("liftoff", "overturn")
 """Events searched unless told otherwise."""
 
 TERMINAL_EVENTS = ("overturn", "pitchover")
-"""Events that end a rollout physically: a probe shows whichever came first."""
+"""Events that end a rollout physically: a probe shows whichever came first, and no
+tip-up after it."""
+
+NON_TERMINAL_EVENTS = ("liftoff", "tipup")
+"""Events a rollout goes on after: a probe stopped at one (its ``exit_at``) cannot tell
+the events it had not recorded by then."""
 
 OUTCOMES = ("found", "no_event", "below_range")
 
@@ -76,7 +84,7 @@ DEFAULT_COARSE_STEP = 0.1
 DEFAULT_TOLERANCE = 0.001
 
 _EVENT_TIME_COLUMN = {"liftoff": "first_liftoff_time_s", "overturn": "overturn_time_s",
-                      "pitchover": "pitchover_time_s"}
+                      "pitchover": "pitchover_time_s", "tipup": "tipup_time_s"}
 
 AT_EVENT_COLUMNS = (
     "first_liftoff_tire",
@@ -86,6 +94,7 @@ AT_EVENT_COLUMNS = (
     "right_wheel_speed_at_liftoff_rpm",
     "lateral_accel_at_liftoff_g",
     "roll_at_liftoff_deg",
+    "tipup_time_s",
     "overturn_time_s",
     "pitchover_time_s",
 )
@@ -112,8 +121,8 @@ class SearchResult:
     (``configuration_frame``), then ``envelope_columns()``.
     ``probes``: one row per rollout run: the configuration's columns, ``round``
     (0 = coarse scan), ``purpose``, ``peak_throttle``, ``exit_at``, ``liftoff_seen``,
-    ``overturn_seen``, ``pitchover_seen`` (null when the probe stopped before it could
-    tell: at its lift-off), then ``sweeper.SUMMARY_COLUMNS``.
+    ``overturn_seen``, ``pitchover_seen``, ``tipup_seen`` (null when the probe stopped
+    before it could tell: at its lift-off or tip-up), then ``sweeper.SUMMARY_COLUMNS``.
     ``transitions``: one row per transition the probes found (``TRANSITION_COLUMNS``).
     ``rounds``: batches run; ``n_rollouts``: rollouts run in all.
     """
@@ -199,25 +208,33 @@ def _run_round(configurations, probe_configs, probe_throttles, probe_exits, dt_s
 
 
 def _seen(summary, event, exits):
-    """Per probe: whether it showed ``event`` first among the terminal events, and whether it could tell.
+    """Per probe: whether it showed ``event``, and whether it could tell.
 
-    A probe stopped at its lift-off cannot tell whether it would have overturned or
-    pitched over.
+    An overturn or a pitch-over is shown only if the other did not come first, a tip-up
+    only if neither did. A probe stopped at a lift-off or tip-up (``NON_TERMINAL_EVENTS``)
+    that is not ``event`` cannot tell an ``event`` it had not recorded by then.
     """
     times = {name: summary[column].to_numpy(dtype=float) for name, column in _EVENT_TIME_COLUMN.items()}
-    happened = np.isfinite(times[event])
-    if event in TERMINAL_EVENTS:
-        other = times[TERMINAL_EVENTS[1 - TERMINAL_EVENTS.index(event)]]
-        happened &= ~(np.isfinite(other) & (other < times[event]))
-    stopped_early = (np.asarray(exits, dtype=object) == "liftoff") & np.isfinite(times["liftoff"])
-    known = np.ones(happened.size, dtype=bool) if event == "liftoff" else ~stopped_early
+    recorded = np.isfinite(times[event])
+    happened = recorded.copy()
+    if event != "liftoff":
+        for other in TERMINAL_EVENTS:
+            if other != event:
+                happened &= ~(np.isfinite(times[other]) & (times[other] < times[event]))
+    exits = np.asarray(exits, dtype=object)
+    stopped_early = np.zeros(happened.size, dtype=bool)
+    for stop in NON_TERMINAL_EVENTS:
+        if stop != event:
+            stopped_early |= (exits == stop) & np.isfinite(times[stop])
+    known = ~stopped_early | recorded
     return happened & known, known
 
 
 def _coarse_exit(events):
     """Exit mode of the coarse scan: the last event searched (an overturn or a pitch-over
-    always follows a lift-off, so one rollout answers them all)."""
-    for event in ("overturn", "pitchover", "liftoff"):
+    always follows a lift-off, and a tip-up after either does not count, so one rollout
+    answers them all)."""
+    for event in ("overturn", "pitchover", "tipup", "liftoff"):
         if event in events:
             return event
 
@@ -239,7 +256,9 @@ def find_critical_throttles(configurations, events=DEFAULT_EVENTS, throttle_rang
     events : sequence of str
         Any of ``EVENTS``: "liftoff" (a tire leaves the ground), "overturn" (|roll|
         beyond ``overturn_roll_deg`` before any pitch-over), "pitchover" (|pitch|
-        beyond 90 deg before any overturn). Default ``DEFAULT_EVENTS``.
+        beyond 90 deg before any overturn), "tipup" (the three tires of one side off
+        the ground at once, before any overturn or pitch-over). Default
+        ``DEFAULT_EVENTS``.
     throttle_range : (float, float)
         Peak throttles searched (dimensionless; x motor no-load speed = commanded
         axle speed, rpm).
@@ -351,7 +370,7 @@ def _probe_frame(configurations, rounds):
                                               dtype="boolean"))
         parts.append(pd.concat([head, summary], axis=1))
     probes = pd.concat(parts, ignore_index=True)
-    for event in TERMINAL_EVENTS:  # one dtype whatever the rounds held
+    for event in (*TERMINAL_EVENTS, "tipup"):  # may be unknown: one dtype whatever the rounds held
         probes[f"{event}_seen"] = probes[f"{event}_seen"].astype("boolean")
     return probes
 

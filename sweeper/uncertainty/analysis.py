@@ -320,7 +320,8 @@ def morris_screening(spec, quantities, design):
 
 
 def _event_words(event):
-    return {"liftoff": "lift-off", "overturn": "overturn", "pitchover": "pitch-over"}.get(event, event)
+    return {"liftoff": "lift-off", "overturn": "overturn", "pitchover": "pitch-over",
+            "tipup": "tip-up"}.get(event, event)
 
 
 def _rpm(value):

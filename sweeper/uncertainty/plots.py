@@ -10,7 +10,8 @@ import numpy as np  # noqa: E402
 
 from .responses import response_named  # noqa: E402
 
-EVENT_COLOURS = {"liftoff": "tab:blue", "overturn": "tab:red", "pitchover": "tab:green", "y": "tab:blue"}
+EVENT_COLOURS = {"liftoff": "tab:blue", "overturn": "tab:red", "pitchover": "tab:green", "tipup": "tab:orange",
+                 "y": "tab:blue"}
 
 
 def study_figures(folder, spec, frame, analysis):
