@@ -19,6 +19,7 @@ the script never rots; its figures are not the ones to quote.
 
 import argparse
 import json
+import math
 import os
 import platform
 import subprocess
@@ -151,20 +152,35 @@ def measure(quick):
         "time_fraction": exit_s / full_s,
     }
 
-    # every registered variant x integrator on the same work, 2 threads
+    # every registered variant x integrator on the same work, 2 threads (quick: the thesis's
+    # and the physical variant's Euler, the pair the cost ratio is stated for)
     n_pairs = 256 if quick else 1024
+    pairs = ([("thesis", "euler"), ("physical", "euler")] if quick
+             else [(model, method) for model in VARIANTS for method in INTEGRATORS])
     results["variants"] = []
-    for model in VARIANTS:
-        for method in INTEGRATORS:
-            packed = work_unit(n_pairs, model=model, integrator=method)
-            run_packed(work_unit(1, model=model, integrator=method))  # compile before timing
-            seconds, steps = time_kernel(packed, 2, repeats)
-            results["variants"].append({
-                "model": model, "integrator": method, "batch": n_pairs,
-                "rollouts_per_s_2t": n_pairs / seconds,
-                "ns_per_vehicle_step_per_core_2t": seconds * 2 / steps * 1e9,
-                "ns_per_derivative_evaluation_per_core_2t":
-                    seconds * 2 / steps / INTEGRATORS[method].stages * 1e9})
+    for model, method in pairs:
+        packed = work_unit(n_pairs, model=model, integrator=method)
+        run_packed(work_unit(1, model=model, integrator=method))  # compile before timing
+        seconds, steps = time_kernel(packed, 2, repeats)
+        results["variants"].append({
+            "model": model, "integrator": method, "batch": n_pairs,
+            "rollouts_per_s_2t": n_pairs / seconds,
+            "ns_per_vehicle_step_per_core_2t": seconds * 2 / steps * 1e9,
+            "ns_per_derivative_evaluation_per_core_2t":
+                seconds * 2 / steps / INTEGRATORS[method].stages * 1e9})
+
+    # the physical variant's cost per vehicle-step against the thesis's, 1 thread (steadier
+    # than 2 on a shared machine), runs alternating, best of each
+    best = {"thesis": math.inf, "physical": math.inf}
+    packs = {model: work_unit(n_pairs, model=model, integrator="euler") for model in best}
+    for _ in range(repeats + 2):
+        for model, packed in packs.items():
+            seconds, steps = time_kernel(packed, 1, 1)
+            best[model] = min(best[model], seconds / steps * 1e9)
+    results["physical_cost"] = {"batch": n_pairs, "integrator": "euler", "threads": 1,
+                                "thesis_ns_per_vehicle_step": best["thesis"],
+                                "physical_ns_per_vehicle_step": best["physical"],
+                                "ratio": best["physical"] / best["thesis"]}
 
     results["machine"] = {
         "cpu_model": cpu_model(),
@@ -198,14 +214,18 @@ def print_table(results, out=sys.stdout):
               f"{row['rollouts_per_s_2t'] * reference_s:>18.0f}", file=out)
     print("model variant x integrator (batch "
           f"{results['variants'][0]['batch']}, 2 threads, same work):", file=out)
-    print(f"{'model':>8} {'integrator':>20} {'rollouts/s':>11} {'ns/veh-step/core':>17} "
+    print(f"{'model':>21} {'integrator':>20} {'rollouts/s':>11} {'ns/veh-step/core':>17} "
           f"{'ns/derivative':>14} {'x thesis euler':>15}", file=out)
     base = results["variants"][0]["ns_per_vehicle_step_per_core_2t"]
     for row in results["variants"]:
-        print(f"{row['model']:>8} {row['integrator']:>20} {row['rollouts_per_s_2t']:>11.0f} "
+        print(f"{row['model']:>21} {row['integrator']:>20} {row['rollouts_per_s_2t']:>11.0f} "
               f"{row['ns_per_vehicle_step_per_core_2t']:>17.1f} "
               f"{row['ns_per_derivative_evaluation_per_core_2t']:>14.1f} "
               f"{row['ns_per_vehicle_step_per_core_2t'] / base:>15.2f}", file=out)
+    cost = results["physical_cost"]
+    print(f"physical / thesis per vehicle-step (Euler, batch {cost['batch']}, 1 thread, best of "
+          f"alternating runs): {cost['physical_ns_per_vehicle_step']:.1f} / "
+          f"{cost['thesis_ns_per_vehicle_step']:.1f} ns = {cost['ratio']:.2f}", file=out)
     print(f"NumPy reference stepper: {reference_s:.3f} s per rollout "
           f"({1 / reference_s:.3f} rollouts/s, 1 core)", file=out)
     print(f"best kernel: {results['best_kernel_rollouts_per_s']:.0f} rollouts/s at batch "

@@ -93,8 +93,8 @@ def _record_rest(W, l, t, active, overturned, dt_s):
     """After an overturn: the running quiet interval (both speeds below their rest limits)
     and, once it has lasted ``REST_HOLD_S``, the rest time (its start, s) and position."""
     quiet = (active & overturned
-             & (W[OUTPUT.speed_ips * LANES + l] < REST_SPEED_IPS)
-             & (W[OUTPUT.angular_speed_rad_per_s * LANES + l] < REST_RATE_RAD_PER_S))
+             & (W[OUTPUT.speed_sq_ips2 * LANES + l] < REST_SPEED_IPS * REST_SPEED_IPS)
+             & (W[OUTPUT.angular_speed_sq_rad2_per_s2 * LANES + l] < REST_RATE_RAD_PER_S * REST_RATE_RAD_PER_S))
     since = W[CONTROL.quiet_since_s * LANES + l]
     since = t if quiet & (since < 0.0) else since
     since = NOT_YET if active & (not quiet) else since

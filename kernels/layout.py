@@ -83,8 +83,8 @@ OUTPUT_FIELDS = (
     "forward_speed_ips",        # velocity of G along the heading
     "ground_speed_ips",         # horizontal speed of G, for the distance travelled
     "lateral_accel_ips2",       # acceleration of G toward the heading's right
-    "speed_ips",                # |velocity of G|, 3-D, for the rest rule
-    "angular_speed_rad_per_s",  # |chassis angular velocity|, for the rest rule
+    "speed_sq_ips2",            # |velocity of G|^2, 3-D, for the rest rule (squared: no root)
+    "angular_speed_sq_rad2_per_s2",  # |chassis angular velocity|^2, for the rest rule
     "upright_cos",              # global-down component of the body's z axis: 1 upright, -1 on the roof
 )
 OUTPUT = _rows.group("Output", OUTPUT_FIELDS)

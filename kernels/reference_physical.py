@@ -349,6 +349,8 @@ def tire_force(hub, v_hub, w_wheel, u_axle, veh):
     # SPEC: "f_n along the ground normal" read as f_n itself (F . n_g, since the rolling
     # and lateral directions are along the ground); the listing normal's is -F_z.
     reported = -F[2] if veh["normal"] == "listing" else f_n
+    if veh["unilateral"] and not f_n > 0:  # clamped to 0: not pressing, not touching
+        return rho, np.zeros(3), 0.0, False, np.zeros(3)
     return rho, F, float(reported), True, stop_moment
 
 
@@ -455,8 +457,8 @@ def _derivative(t, y, veh, plan_times_s, throttle_left, throttle_right, prev_ang
         "ground_speed_ips": float(np.sqrt(v_G[0] ** 2 + v_G[1] ** 2)),
         # toward the heading's right, (-h_y, h_x) with z down
         "lateral_accel_ips2": float(-heading[1] * a_G[0] + heading[0] * a_G[1]),
-        "speed_ips": _norm(v_G),
-        "angular_speed_rad_per_s": _norm(w),
+        "speed_sq_ips2": float(v_G @ v_G),
+        "angular_speed_sq_rad2_per_s2": float(w @ w),
         "upright_cos": float(A[2, 2]),
     }
     return yd, outputs, (roll, pitch)

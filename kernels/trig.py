@@ -102,3 +102,51 @@ def atan2(y, x):
     r = (_PIO2 - r) + _MOREBITS if ay > ax else r  # atan(|y| / |x|) in [0, pi/2]
     r = (_PI - r) + 2.0 * _MOREBITS if x < 0.0 else r
     return -r if y < 0.0 else r
+
+
+@njit(inline="always", **FAST)
+def _atan2_reduce(y, x):
+    """The numerator and denominator of atan2's reduced argument t, |t| <= 0.66."""
+    ax = abs(x)
+    ay = abs(y)
+    big = ax if ax > ay else ay
+    small = ay if ax > ay else ax
+    upper = small > 0.66 * big
+    numerator = small - big if upper else small
+    denominator = small + big if upper else big
+    return numerator, (denominator if denominator > 0.0 else 1.0), upper, ay > ax
+
+
+@njit(inline="always", **FAST)
+def _atan2_finish(t, p_over_q, upper, steep, x, y):
+    z = t * t
+    r = t + t * z * p_over_q
+    r = (_PIO4 + 0.5 * _MOREBITS) + r if upper else r
+    r = (_PIO2 - r) + _MOREBITS if steep else r
+    r = (_PI - r) + 2.0 * _MOREBITS if x < 0.0 else r
+    return -r if y < 0.0 else r
+
+
+@njit(inline="always", **FAST)
+def _atan2_pq(t):
+    z = t * t
+    p = (((_AT_P0 * z + _AT_P1) * z + _AT_P2) * z + _AT_P3) * z + _AT_P4
+    q = ((((z + _AT_Q0) * z + _AT_Q1) * z + _AT_Q2) * z + _AT_Q3) * z + _AT_Q4
+    return p, q
+
+
+@njit(inline="always", **FAST)
+def atan2_pair(y1, x1, y2, x2):
+    """(atan2(y1, x1), atan2(y2, x2)) with two divisions instead of four: each pair of
+    quotients shares one reciprocal. Within a few ulp of ``atan2``'s results while
+    max(|x|, |y|) of the two pairs multiply to more than 1e-300."""
+    n1, d1, upper1, steep1 = _atan2_reduce(y1, x1)
+    n2, d2, upper2, steep2 = _atan2_reduce(y2, x2)
+    inv_d = 1.0 / (d1 * d2)
+    t1 = n1 * (d2 * inv_d)
+    t2 = n2 * (d1 * inv_d)
+    p1, q1 = _atan2_pq(t1)
+    p2, q2 = _atan2_pq(t2)
+    inv_q = 1.0 / (q1 * q2)
+    return (_atan2_finish(t1, p1 * (q2 * inv_q), upper1, steep1, x1, y1),
+            _atan2_finish(t2, p2 * (q1 * inv_q), upper2, steep2, x2, y2))

@@ -25,6 +25,7 @@ def test_rollouts_per_second_quick_mode_writes_its_figures(tmp_path):
     assert figures["kernel_over_numpy_reference_per_core"] > 1
     assert 0 < figures["early_exit"]["steps_fraction"] < 1
     assert figures["machine"]["cpu_count"] >= 1
+    assert figures["physical_cost"]["ratio"] > 0 and figures["variants"][1]["model"] == "physical"
 
 
 def test_sweep_memory_quick_mode_runs():

@@ -271,7 +271,7 @@ def test_rest_after_an_overturn_begins_a_quiet_interval_held_for_the_hold_time()
 
     def outputs(k):
         rows = np.array([motion(lane, k) for lane in range(LANES)])
-        return {OUTPUT.speed_ips: rows[:, 0], OUTPUT.angular_speed_rad_per_s: rows[:, 1],
+        return {OUTPUT.speed_sq_ips2: rows[:, 0] ** 2, OUTPUT.angular_speed_sq_rad2_per_s2: rows[:, 1] ** 2,
                 OUTPUT.roll_rad: np.where(rows[:, 2] != 0.0, 2.0, 0.0), OUTPUT.upright_cos: rows[:, 3]}
 
     summary = run_rules(700, outputs)

@@ -67,8 +67,8 @@ def test_every_result_column_is_read_by_its_name(model):
     assert result[f"liftoff_time_{tire}_s"] == result["first_liftoff_time_s"]
     for t in layout.TIRES:
         assert result[f"min_normal_force_{t}_lbf"] == history[f"normal_force_{t}_lbf"].min(), t
-    roll_deg = np.degrees(np.abs(history["roll_rad"]))
+    roll_deg = np.degrees(np.abs(history["reported_roll_rad"]))
     assert result["max_abs_roll_deg"] == pytest.approx(roll_deg.max(), rel=1e-15)
-    pitch_deg = np.degrees(np.abs(history["pitch_rad"]))
+    pitch_deg = np.degrees(np.abs(history["reported_pitch_rad"]))
     assert result["max_abs_pitch_deg"] == pytest.approx(pitch_deg.max(), rel=1e-15)
     assert result["status_code"] == layout.STATUS.lifted

@@ -340,3 +340,41 @@ def test_kernel_agrees_with_the_reference(case):
     assert scaled_difference(kernel, states[: len(kernel)]) <= 1e-9
     loads = np.column_stack([outputs[name] for name in LOADS])
     assert scaled_difference(frame[LOADS].to_numpy()[:-1], loads[: len(kernel) - 1]) <= 1e-9
+
+
+# ---- the two attitudes' compiled code, cached by separate processes -------------------------
+
+_RUN_ONE = """
+import json, sys
+from sweeper import Rollout, simulate
+runs = {"physical": Rollout("jturn", 0.8, model="physical", integrator="euler"),
+        "physical_euler_angles": Rollout("jturn", 0.8, model="physical_euler_angles", integrator="euler")}
+out = {}
+for name in sys.argv[1:]:
+    s = simulate([runs[name]]).iloc[0]
+    out[name] = [s.status, float(s.max_abs_roll_deg), float(s.final_x_in)]
+print(json.dumps(out))
+"""
+
+
+def test_each_attitude_runs_its_own_code_when_both_come_from_the_cache(tmp_path):
+    """The two attitudes are copies of the same functions. Each copy compiled in its own
+    process and cached, then both loaded into one process, must still be itself: with one
+    name for both copies, the second loaded called the first's code (the Euler-angle run
+    overturned, the quaternion run diverged)."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+
+    def run(*names):
+        done = subprocess.run([sys.executable, "-c", _RUN_ONE, *names], env=env, capture_output=True,
+                              text=True, timeout=600)
+        assert done.returncode == 0, done.stderr[-2000:]
+        return json.loads(done.stdout.strip().splitlines()[-1])
+
+    alone = {**run("physical"), **run("physical_euler_angles")}  # each compiled and cached apart
+    assert run("physical", "physical_euler_angles") == alone
+    assert run("physical_euler_angles", "physical") == alone

@@ -81,7 +81,7 @@ def test_thesis_vehicle_at_rest_is_exactly_balanced():
 
 # ---- mirror symmetry -------------------------------------------------------------------
 
-FLIPPED = {"y_in", "roll_rad", "yaw_rad", "yd_ips", "wx_rad_per_s", "wz_rad_per_s"}
+FLIPPED = {"y_in", "roll_rad", "yaw_rad", "yd_ips", "wx_rad_per_s", "wz_rad_per_s", "reported_roll_rad"}
 SWAPPED = {
     "thL_rad": "thR_rad", "thdL_rad_per_s": "thdR_rad_per_s", "throttle_left": "throttle_right",
     "motor_torque_left_in_lbf": "motor_torque_right_in_lbf",

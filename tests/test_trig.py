@@ -100,3 +100,29 @@ def test_atan2_within_two_ulp_of_libm_on_every_quadrant_and_axis():
     ulps = np.abs(ours - libm) / np.spacing(np.maximum(np.abs(libm), 1e-300))
     assert ulps.max() <= 2.0, (ulps.max(), y[ulps.argmax()], x[ulps.argmax()])
     assert atan2_of_arrays(np.array([0.0]), np.array([0.0]))[0] == 0.0
+
+
+from kernels.trig import atan2_pair  # noqa: E402
+
+
+@njit
+def atan2_pair_of_arrays(y1, x1, y2, x2):
+    a = np.empty_like(y1)
+    b = np.empty_like(y1)
+    for i in range(y1.size):
+        a[i], b[i] = atan2_pair(y1[i], x1[i], y2[i], x2[i])
+    return a, b
+
+
+def test_atan2_pair_within_four_ulp_of_libm():
+    """The shared reciprocals add two roundings to each quotient: 4 ulp (2e-15 rad at pi)."""
+    rng = np.random.default_rng(7)
+    n = 100_000
+    angle1, angle2 = rng.uniform(-math.pi, math.pi, (2, n))
+    r1, r2 = 10.0 ** rng.uniform(-6, 1, (2, n))
+    y1, x1, y2, x2 = r1 * np.sin(angle1), r1 * np.cos(angle1), r2 * np.sin(angle2), r2 * np.cos(angle2)
+    a, b = atan2_pair_of_arrays(y1, x1, y2, x2)
+    for ours, y, x in ((a, y1, x1), (b, y2, x2)):
+        libm = np.array([math.atan2(p, q) for p, q in zip(y, x)])
+        ulps = np.abs(ours - libm) / np.spacing(np.abs(libm))
+        assert ulps.max() <= 4.0, ulps.max()

@@ -12,7 +12,7 @@ import numpy as np
 from numba import njit
 
 from ...flags import FAST
-from ...trig import atan2
+from ...trig import atan2_pair
 
 _TWO_PI = 2.0 * math.pi
 _INV_TWO_PI = 1.0 / _TWO_PI
@@ -73,8 +73,7 @@ def _near(angle, previous):
 def reported_roll_pitch(a31, a32, a33, cos_pitch, roll_before, pitch_before):
     """z-y-x roll and pitch of A (rad) on the branch nearest the previous report;
     cos_pitch is sqrt(a32^2 + a33^2)."""
-    pitch = atan2(-a31, cos_pitch)
-    roll = atan2(a32, a33)
+    pitch, roll = atan2_pair(-a31, cos_pitch, a32, a33)
     pitch1 = _near(pitch, pitch_before)
     roll1 = _near(roll, roll_before)
     pitch2 = _near(math.pi - pitch, pitch_before)

@@ -39,7 +39,7 @@ from .layout import (
     P,
     state_rows,
 )
-from .tire import side_shape, tire_contact
+from .tire import side_shape, stop_arm, tire_contact
 
 _TINY = 1e-300
 
@@ -146,8 +146,6 @@ def kinematics(W, l):
     for side in range(2):
         axle = P.left_axle_dir_x + 3 * side
         u0x, u0y, u0z = W[axle * LANES + l], W[(axle + 1) * LANES + l], W[(axle + 2) * LANES + l]
-        unit = DERIVED.left_unit_x + 3 * side
-        e0x, e0y, e0z = W[unit * LANES + l], W[(unit + 1) * LANES + l], W[(unit + 2) * LANES + l]
         ux = a11 * u0x + a12 * u0y + a13 * u0z
         uy = a21 * u0x + a22 * u0y + a23 * u0z
         uz = a31 * u0x + a32 * u0y + a33 * u0z
@@ -155,10 +153,7 @@ def kinematics(W, l):
         swx = wgx + thd * ux
         swy = wgy + thd * uy
         swz = wgz + thd * uz
-        ex = a11 * e0x + a12 * e0y + a13 * e0z
-        ey = a21 * e0x + a22 * e0y + a23 * e0z
-        ez = a31 * e0x + a32 * e0y + a33 * e0z
-        ox, oy, oz, extent = side_shape(ex, ey, ez, dx, dz, radius, half_width, torus, disc)
+        ox, oy, oz, extent = side_shape(ux, uy, uz, dx, dz, radius, half_width, torus, disc)
         row = SIDE_ROWS + SIDE_STRIDE * side
         W[(row + SIDE.axle_x) * LANES + l] = ux
         W[(row + SIDE.axle_y) * LANES + l] = uy
@@ -172,6 +167,14 @@ def kinematics(W, l):
         W[(row + SIDE.offset_y) * LANES + l] = oy
         W[(row + SIDE.offset_z) * LANES + l] = oz
         W[(row + SIDE.extent_in) * LANES + l] = extent
+        ground_normal = W[DERIVED.ground_normal * LANES + l] != 0.0
+        nx = W[DERIVED.normal_x * LANES + l] if ground_normal else 0.0
+        nz = W[DERIVED.normal_z * LANES + l] if ground_normal else -1.0  # the listing's, above ground
+        mx, my, mz, m_axle = stop_arm(ox, oy, oz, ux, uy, uz, nx, nz, W[DERIVED.rim_fraction * LANES + l])
+        W[(row + SIDE.stop_arm_x) * LANES + l] = mx
+        W[(row + SIDE.stop_arm_y) * LANES + l] = my
+        W[(row + SIDE.stop_arm_z) * LANES + l] = mz
+        W[(row + SIDE.stop_axle_arm) * LANES + l] = m_axle
 
 @_kernel(inline="always", **FAST)
 def tire_on_chassis(W, l, tire):
@@ -199,8 +202,7 @@ def tire_on_chassis(W, l, tire):
     ux = W[(row + SIDE.axle_x) * LANES + l]
     uy = W[(row + SIDE.axle_y) * LANES + l]
     uz = W[(row + SIDE.axle_z) * LANES + l]
-    fx, fy, fz, rx, ry, rz, smx, smy, smz, load, in_contact = tire_contact(
-        W, l, row, hx, hy, hz, vx, vy, vz)
+    fx, fy, fz, rx, ry, rz, f_stop, load, in_contact = tire_contact(W, l, row, hx, hy, hz, vx, vy, vz)
     # the contact point from G: (H - G) + rho
     cx = gx_ + rx
     cy = gy_ + ry
@@ -209,12 +211,15 @@ def tire_on_chassis(W, l, tire):
     W[(out + TIRE_OUTPUT.fx_lbf) * LANES + l] = fx
     W[(out + TIRE_OUTPUT.fy_lbf) * LANES + l] = fy
     W[(out + TIRE_OUTPUT.fz_lbf) * LANES + l] = fz
-    W[(out + TIRE_OUTPUT.mx_g_in_lbf) * LANES + l] = (cy * fz - cz * fy) + smx
-    W[(out + TIRE_OUTPUT.my_g_in_lbf) * LANES + l] = (cz * fx - cx * fz) + smy
-    W[(out + TIRE_OUTPUT.mz_g_in_lbf) * LANES + l] = (cx * fy - cy * fx) + smz
+    arm_x = W[(row + SIDE.stop_arm_x) * LANES + l]
+    arm_y = W[(row + SIDE.stop_arm_y) * LANES + l]
+    arm_z = W[(row + SIDE.stop_arm_z) * LANES + l]
+    W[(out + TIRE_OUTPUT.mx_g_in_lbf) * LANES + l] = (cy * fz - cz * fy) + f_stop * arm_x
+    W[(out + TIRE_OUTPUT.my_g_in_lbf) * LANES + l] = (cz * fx - cx * fz) + f_stop * arm_y
+    W[(out + TIRE_OUTPUT.mz_g_in_lbf) * LANES + l] = (cx * fy - cy * fx) + f_stop * arm_z
     W[(out + TIRE_OUTPUT.axle_torque_in_lbf) * LANES + l] = (
-        ux * ((ry * fz - rz * fy) + smx) + uy * ((rz * fx - rx * fz) + smy)
-        + uz * ((rx * fy - ry * fx) + smz))
+        (ux * (ry * fz - rz * fy) + uy * (rz * fx - rx * fz) + uz * (rx * fy - ry * fx))
+        + f_stop * W[(row + SIDE.stop_axle_arm) * LANES + l])
     W[(OUTPUT.normal_force_LF_lbf + tire) * LANES + l] = load
     W[(OUTPUT.contact_LF + tire) * LANES + l] = 1.0 if in_contact else 0.0
 
@@ -315,8 +320,8 @@ def assemble(W, l):
     W[OUTPUT.lateral_accel_ips2 * LANES + l] = -hdy * xdd + hdx * ydd
     W[OUTPUT.forward_speed_ips * LANES + l] = hdx * xd + hdy * yd
     W[OUTPUT.ground_speed_ips * LANES + l] = math.sqrt(xd * xd + yd * yd)
-    W[OUTPUT.speed_ips * LANES + l] = math.sqrt(xd * xd + yd * yd + zd * zd)
-    W[OUTPUT.angular_speed_rad_per_s * LANES + l] = math.sqrt(wx * wx + wy * wy + wz * wz)
+    W[OUTPUT.speed_sq_ips2 * LANES + l] = xd * xd + yd * yd + zd * zd
+    W[OUTPUT.angular_speed_sq_rad2_per_s2 * LANES + l] = wx * wx + wy * wy + wz * wz
     W[OUTPUT.upright_cos * LANES + l] = a33
     if QUATERNION:
         roll, pitch = reported_roll_pitch(a31, a32, a33, cos_pitch, W[OUTPUT.roll_rad * LANES + l],
@@ -387,6 +392,9 @@ def build(attitude):
     namespace.update(_constants(attitude))
     for function, options in _KERNELS:
         copy = FunctionType(function.__code__, namespace, function.__name__, function.__defaults__)
+        # a name of its own: compiled code is linked by name, and two cached copies under
+        # one name would resolve to whichever was loaded first
+        copy.__qualname__ = f"{function.__qualname__}_{attitude}"
         namespace[function.__name__] = njit(**options)(copy)
     return (namespace["derivative_block"], namespace["position_rates_block"],
             namespace["project_block"])

@@ -54,8 +54,6 @@ DERIVED = _rows.group("PhysicalDerived", (
     "spin_threshold_sq",
     "tire_half_width_in",
     "rim_fraction",                               # rim_stop_deflection / tire radius
-    "left_unit_x", "left_unit_y", "left_unit_z",  # unit axle directions, body axes
-    "right_unit_x", "right_unit_y", "right_unit_z",
     "ground_normal", "unilateral", "rim_stop", "gyroscopic", "hull_contact",  # options, 0/1
     "sphere", "torus", "disc",                    # option_tire_shape, one of them 1
 ))
@@ -79,7 +77,9 @@ SIDE = namedtuple("SideRows", (
     "spinning",                          # 1.0 if |wheel w|^2 > threshold^2
     "offset_x", "offset_y", "offset_z",  # o: undeformed lowest point from the hub, in
     "extent_in",                         # E = o . d
-))(*range(11))
+    "stop_arm_x", "stop_arm_y", "stop_arm_z",  # moment of a unit rim-stop force: -phi o_t x n
+    "stop_axle_arm",                     # its part along the axle, u . (-phi o_t x n)
+))(*range(15))
 """Offsets within one side's rows; side s's rows start at ``SIDE_ROWS + SIDE_STRIDE * s``."""
 SIDE_STRIDE = len(SIDE)
 SIDE_ROWS = _rows.span(2 * SIDE_STRIDE)

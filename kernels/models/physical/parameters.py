@@ -103,8 +103,9 @@ def check_parameters(params, where=""):
     suffix = f" ({where})" if where else ""
     for side in ("left", "right"):
         norm = math.sqrt(sum(params[f"{side}_axle_dir_{a}"] ** 2 for a in "xyz"))
-        if norm == 0:
-            raise ValueError(f"parameters '{side}_axle_dir_x/y/z' must not all be 0{suffix}")
+        if not abs(norm - 1.0) <= 1e-9:
+            raise ValueError(f"parameters '{side}_axle_dir_x/y/z' must be a unit vector, got length "
+                             f"{norm:.12g}{suffix}")
     radius = params["tire_radius_in"]
     if not params["rim_stop_deflection_in"] < radius:
         raise ValueError(f"parameter 'rim_stop_deflection_in' = {params['rim_stop_deflection_in']:g} in "

@@ -23,7 +23,9 @@ def build_init_lane(attitude):
     ``_init_lane`` whose QUATERNION and Y are that attitude's)."""
     namespace = dict(globals())
     namespace.update(QUATERNION=attitude == "quaternion", Y=state_rows(attitude)[0])
-    return njit(**EXACT)(FunctionType(_init_lane.__code__, namespace, "init_lane"))
+    copy = FunctionType(_init_lane.__code__, namespace, "init_lane")
+    copy.__qualname__ = f"init_lane_{attitude}"  # linked by name: one per attitude (see body.build)
+    return njit(**EXACT)(copy)
 
 
 def _init_lane(W, l, params):
@@ -60,13 +62,6 @@ def _init_lane(W, l, params):
     W[DERIVED.spin_threshold_sq * LANES + l] = threshold * threshold
     W[DERIVED.tire_half_width_in * LANES + l] = 0.5 * params[COLUMN.tire_width_in]
     W[DERIVED.rim_fraction * LANES + l] = params[COLUMN.rim_stop_deflection_in] / params[COLUMN.tire_radius_in]
-    for side in range(2):
-        first = COLUMN.left_axle_dir_x + 3 * side
-        ux, uy, uz = params[first], params[first + 1], params[first + 2]
-        inv = 1.0 / math.sqrt(ux * ux + uy * uy + uz * uz)
-        W[(DERIVED.left_unit_x + 3 * side) * LANES + l] = ux * inv
-        W[(DERIVED.left_unit_y + 3 * side) * LANES + l] = uy * inv
-        W[(DERIVED.left_unit_z + 3 * side) * LANES + l] = uz * inv
     W[DERIVED.ground_normal * LANES + l] = 1.0 if ground_normal else 0.0
     W[DERIVED.unilateral * LANES + l] = params[COLUMN.option_unilateral_tire]
     W[DERIVED.rim_stop * LANES + l] = params[COLUMN.option_rim_stop]

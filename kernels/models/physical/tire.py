@@ -47,6 +47,21 @@ def side_shape(ux, uy, uz, dx, dz, radius, half_width, torus, disc):
 
 
 @njit(inline="always", **FAST)
+def stop_arm(ox, oy, oz, ux, uy, uz, nx, nz, rim_fraction):
+    """Moment (in) of a unit rim-stop force along the normal (nx, 0, nz), and its part along
+    the axle u: the rim's contact point is C - rim_fraction o_t (o_t: o along the
+    ground), so the force f_stop n there is f_stop n at C plus f_stop (-rim_fraction o_t x n)."""
+    along_o = ox * nx + oz * nz
+    sx = -rim_fraction * (ox - along_o * nx)
+    sy = -rim_fraction * oy
+    sz = -rim_fraction * (oz - along_o * nz)
+    mx = sy * nz
+    my = sz * nx - sx * nz
+    mz = -sy * nx
+    return mx, my, mz, ux * mx + uy * my + uz * mz
+
+
+@njit(inline="always", **FAST)
 def tire_contact(W, l, side_row, hx, hy, hz, vx, vy, vz):
     """Force of the ground on one tire and its lever from the hub, global frame (z down).
 
@@ -55,8 +70,9 @@ def tire_contact(W, l, side_row, hx, hy, hz, vx, vy, vz):
     velocity (in/s). The tire's parameters and options are the lane's.
 
     Returns the force at the contact point C, fx, fy, fz (lbf), its lever rho = C - H
-    (in), the rim stop's extra moment (in*lbf, global: its force acts at the rim's contact
-    point, not at C), the reported load (lbf) and whether the tire touches the ground.
+    (in), the rim stop's part of the normal force (lbf, signed for ``stop_arm``'s normal
+    above the ground: it acts at the rim's contact point, not at C), the reported load
+    (lbf) and whether the tire touches the ground.
     """
     wx = W[(side_row + SIDE.wheel_wx) * LANES + l]
     wy = W[(side_row + SIDE.wheel_wy) * LANES + l]
@@ -110,6 +126,9 @@ def tire_contact(W, l, side_row, hx, hy, hz, vx, vy, vz):
     f_stop = (f_stop if f_stop > 0.0 else 0.0) if unilateral else f_stop
     f_stop = f_stop if rim_stop & (deflection > stop) else 0.0
     f_nor = f_tire + f_stop
+    # a unilateral tire whose force is clamped to 0 is not pressing on the ground: it is
+    # leaving it faster than it springs back, so it does not count as touching
+    in_contact = in_contact & ((not unilateral) | (f_nor > 0.0))
 
     # rolling direction: -(w x rho) along the ground (the axle's u x rho when still)
     ax = wx if spinning else ux
@@ -155,13 +174,6 @@ def tire_contact(W, l, side_row, hx, hy, hz, vx, vy, vz):
     fy = fy if in_contact else 0.0
     fz = fz if in_contact else 0.0
     load = load if in_contact else 0.0
-    # the rim's contact point is C - rim_fraction o_t (o_t: o along the ground): the
-    # stop's force there is f_stop n at C plus the moment (-rim_fraction o_t) x f_stop n
-    along_o = ox * nx + oz * nz
-    sx = -rim_fraction * (ox - along_o * nx)
-    sy = -rim_fraction * oy
-    sz = -rim_fraction * (oz - along_o * nz)
-    stop_mx = (sy * nz) * f_stop
-    stop_my = (sz * nx - sx * nz) * f_stop
-    stop_mz = (-sy * nx) * f_stop
-    return fx, fy, fz, rx, ry, rz, stop_mx, stop_my, stop_mz, load, in_contact
+    # stop_arm's moment is for the normal above the ground; the listing's reverses below it
+    f_stop = f_stop if in_contact else 0.0
+    return fx, fy, fz, rx, ry, rz, (f_stop if ground_normal else -n_z_listing * f_stop), load, in_contact

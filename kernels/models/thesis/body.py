@@ -276,9 +276,9 @@ def _assemble(W, l):
     W[OUTPUT.forward_speed_ips * LANES + l] = cpsi * xd + spsi * yd
     W[OUTPUT.ground_speed_ips * LANES + l] = math.sqrt(xd * xd + yd * yd)
     zd = W[Y.zd_ips * LANES + l]
-    W[OUTPUT.speed_ips * LANES + l] = math.sqrt(xd * xd + yd * yd + zd * zd)
+    W[OUTPUT.speed_sq_ips2 * LANES + l] = xd * xd + yd * yd + zd * zd
     wx, wy, wz = W[Y.wx_rad_per_s * LANES + l], W[Y.wy_rad_per_s * LANES + l], W[Y.wz_rad_per_s * LANES + l]
-    W[OUTPUT.angular_speed_rad_per_s * LANES + l] = math.sqrt(wx * wx + wy * wy + wz * wz)
+    W[OUTPUT.angular_speed_sq_rad2_per_s2 * LANES + l] = wx * wx + wy * wy + wz * wz
     W[OUTPUT.upright_cos * LANES + l] = a33
     W[OUTPUT.roll_rad * LANES + l] = W[Y.roll_rad * LANES + l]
     W[OUTPUT.pitch_rad * LANES + l] = W[Y.pitch_rad * LANES + l]
