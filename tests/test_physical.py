@@ -17,7 +17,7 @@ from kernels import reference_physical as rp
 from kernels.layout import TIRES
 from kernels.models import variant
 from sweeper import Rollout, simulate, trajectory
-from sweeper.model.maneuvers import Plan
+from sweeper.model.maneuvers import Plan, plan_named, with_settle
 from sweeper.model.vehicle import vehicle_parameters
 
 OPTIONS = ("option_tire_normal", "option_unilateral_tire", "option_rim_stop", "option_tire_shape",
@@ -238,10 +238,14 @@ def test_forced_rollover_comes_to_rest_on_its_roof():
     """A J-turn at 1.6 (800 rpm) overturns the default vehicle; it rolls onto its roof and
     stops there: |roll| near 180 deg, and G as high above the ground as the hull's top
     lies above G, less the corners' penetration (bound 0.5 in; at rest 0.015 in)."""
-    run = Rollout("jturn", 1.6, model="physical")
+    run = Rollout(with_settle(plan_named("jturn"), 2.0), 1.6, model="physical")  # 2 s to settle
     frame = trajectory(run, every=10)
     summary = simulate([run]).iloc[0]
     assert summary.status == "overturned"
+    # the events say so: it tipped up (a side's three tires off at once), overturned, and
+    # came to rest on its roof before the plan's end
+    assert summary.tipup_time_s < summary.overturn_time_s < summary.rest_time_s < frame.t_s.iloc[-1]
+    assert summary.rest_position == "roof"
     final = states_of(frame, "physical")[-1]
     params = vehicle_parameters({}, model="physical")
     height_of_g = -final[2]
@@ -329,7 +333,8 @@ REFERENCE_CASES = {
 @pytest.mark.parametrize("case", list(REFERENCE_CASES))
 def test_kernel_agrees_with_the_reference(case):
     """The two implement docs/physical.md apart; they differ by rounding (measured: at
-    most 1.5e-12 of a state's scale over a whole rollover)."""
+    most 1.1e-11 of a state's scale, over the rollover onto the roof, whose impacts
+    amplify rounding most)."""
     maneuver, peak, overrides, model, method = REFERENCE_CASES[case]
     run = Rollout(maneuver, peak, overrides, model=model, integrator=method)
     frame = trajectory(run, every=1)

@@ -16,14 +16,18 @@ def add_parallel_options(parser):
 
 
 def parse_overrides(items):
-    """['name=value', ...] -> {name: float}; ValueError naming the bad item."""
+    """['name=value', ...] -> {name: float, or an option's choice name}; ValueError naming
+    the bad item. Whether a name and a choice are valid is the model's to say."""
     overrides = {}
     for item in items:
         name, sep, value = item.partition("=")
         if not sep or not name.strip():
             raise ValueError(f"--set expects NAME=VALUE, got {item!r}")
+        name, value = name.strip(), value.strip()
         try:
-            overrides[name.strip()] = float(value)
+            overrides[name] = float(value)
         except ValueError:
-            raise ValueError(f"--set {name.strip()}: {value!r} is not a number") from None
+            if not name.startswith("option_"):
+                raise ValueError(f"--set {name}: {value!r} is not a number") from None
+            overrides[name] = value  # a choice by name, e.g. option_tire_shape=disc
     return overrides
