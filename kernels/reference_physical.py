@@ -577,8 +577,8 @@ def rollout(params, plan, peak, dt_s=0.001, n_steps=None, integrator="rk4", atti
         made at t_i = i dt.
     outputs : dict
         Output name -> (n,) array, the outputs of the derivative at (t_i, states[i]).
-        The reported angles track the previous derivative evaluation, every RK4
-        stage included, from (0, 0).
+        The reported angles track those reported at the previous step's start (the
+        stages after a step's first do not report), from (0, 0).
     """
     _check_attitude(attitude)
     times, left, right = plan.as_arrays()
@@ -587,8 +587,10 @@ def rollout(params, plan, peak, dt_s=0.001, n_steps=None, integrator="rk4", atti
     throttle_left, throttle_right = left * peak, right * peak
     prev = [(0.0, 0.0)]
 
-    def f(t, y):
-        yd, out, prev[0] = _derivative(t, y, veh, times, throttle_left, throttle_right, prev[0], attitude)
+    def f(t, y, step_start=False):
+        yd, out, angles = _derivative(t, y, veh, times, throttle_left, throttle_right, prev[0], attitude)
+        if step_start:
+            prev[0] = angles
         return yd, out
 
     n_pos = N_POSITIONS[attitude]
@@ -598,7 +600,7 @@ def rollout(params, plan, peak, dt_s=0.001, n_steps=None, integrator="rk4", atti
     states[0] = y
     for i in range(n):
         t = i * dt_s
-        k1, out = f(t, y)
+        k1, out = f(t, y, step_start=True)
         if outputs is None:
             outputs = {name: np.empty(n) for name in out}
         for name, value in out.items():

@@ -345,6 +345,9 @@ def test_kernel_agrees_with_the_reference(case):
     assert scaled_difference(kernel, states[: len(kernel)]) <= 1e-9
     loads = np.column_stack([outputs[name] for name in LOADS])
     assert scaled_difference(frame[LOADS].to_numpy()[:-1], loads[: len(kernel) - 1]) <= 1e-9
+    angles = np.column_stack([outputs["roll_rad"], outputs["pitch_rad"]])
+    reported = frame[["reported_roll_rad", "reported_pitch_rad"]].to_numpy()[:-1]
+    assert scaled_difference(reported, angles[: len(kernel) - 1]) <= 1e-9
 
 
 # ---- the two attitudes' compiled code, cached by separate processes -------------------------

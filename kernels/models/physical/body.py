@@ -312,6 +312,19 @@ def assemble(W, l):
     W[OUTPUT.throttle_right * LANES + l] = tc_r
     W[OUTPUT.motor_torque_left_in_lbf * LANES + l] = torque_l
     W[OUTPUT.motor_torque_right_in_lbf * LANES + l] = torque_r
+    W[OUTPUT.left_wheel_speed_rad_per_s * LANES + l] = thd_l
+    W[OUTPUT.right_wheel_speed_rad_per_s * LANES + l] = thd_r
+
+
+@_kernel(inline="always", **FAST)
+def report(W, l):
+    """The OUTPUT rows only the event rules and the trajectories read (speeds, heading,
+    lateral acceleration, the upright cosine, the reported roll and pitch)."""
+    a11, a21 = W[ATTITUDE.a11 * LANES + l], W[ATTITUDE.a21 * LANES + l]
+    a31, a32, a33 = W[ATTITUDE.a31 * LANES + l], W[ATTITUDE.a32 * LANES + l], W[ATTITUDE.a33 * LANES + l]
+    xd, yd, zd = W[XD * LANES + l], W[(XD + 1) * LANES + l], W[(XD + 2) * LANES + l]
+    xdd, ydd = W[XD_RATE * LANES + l], W[(XD_RATE + 1) * LANES + l]
+    wx, wy, wz = W[WX * LANES + l], W[(WX + 1) * LANES + l], W[(WX + 2) * LANES + l]
     # heading: the body x axis's horizontal direction; |(a11, a21)| = |(a32, a33)| (A's
     # first column and last row have the same a31)
     cos_pitch = math.sqrt(a32 * a32 + a33 * a33)
@@ -330,8 +343,7 @@ def assemble(W, l):
         roll, pitch = W[A0 * LANES + l], W[(A0 + 1) * LANES + l]
     W[OUTPUT.roll_rad * LANES + l] = roll
     W[OUTPUT.pitch_rad * LANES + l] = pitch
-    W[OUTPUT.left_wheel_speed_rad_per_s * LANES + l] = thd_l
-    W[OUTPUT.right_wheel_speed_rad_per_s * LANES + l] = thd_r
+
 
 @_kernel(**FAST)
 def derivative_block(W):
@@ -357,6 +369,11 @@ def derivative_block(W):
                         W[DERIVED.normal_x * LANES + l], W[DERIVED.normal_z * LANES + l])
     for l in range(LANES):
         assemble(W, l)
+    # the reports only at a step's start (every lane of a block is at the same stage):
+    # the event rules and trajectories read no other stage's
+    if W[CONTROL.stage_t_s * LANES] == W[CONTROL.t_s * LANES]:
+        for l in range(LANES):
+            report(W, l)
 
 @_kernel(**FAST)
 def position_rates_block(W):
