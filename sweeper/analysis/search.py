@@ -55,9 +55,10 @@ import numpy as np
 import pandas as pd
 
 from kernels import layout
+from kernels.models import DEFAULT_MODEL
 
 from ..model.maneuvers import resolve_plan
-from ..model.rollout import Rollout, check_run_settings, pack
+from ..model.rollout import Rollout, check_run_settings, pack, resolve_integrator
 from ..model.thesis_vehicle import THESIS_DT_S
 from ..model.vehicle import vehicle_parameters
 from ..run.simulation import DEFAULT_OVERTURN_ROLL_DEG, run_packed, summary_frame
@@ -168,13 +169,13 @@ def check_search_settings(throttle_range, coarse_step, tolerance, events):
         raise ValueError(f"events must be a non-empty subset of {EVENTS}, got {tuple(events)!r}")
 
 
-def _check_configurations(configurations, dt_s):
+def _check_configurations(configurations, dt_s, model):
     if not configurations:
         raise ValueError("no configurations to search")
     n_max_rpm = np.empty(len(configurations))
     for i, configuration in enumerate(configurations):
         where = f"configuration {i}"
-        params = vehicle_parameters(configuration.overrides, where)
+        params = vehicle_parameters(configuration.overrides, where, model)
         n_max_rpm[i] = params["motor_no_load_speed_rpm"]
         resolve_plan(configuration.maneuver, dt_s, where)
     return n_max_rpm
@@ -191,9 +192,10 @@ def configuration_frame(configurations):
 
 
 def _run_round(configurations, probe_configs, probe_throttles, probe_exits, dt_s,
-               overturn_roll_deg, n_threads):
+               overturn_roll_deg, n_threads, model, integrator):
     """Run one batch of probes; return its summary frame in probe order."""
-    rollouts = [Rollout(configurations[c].maneuver, float(t), configurations[c].overrides, exit_at=x)
+    rollouts = [Rollout(configurations[c].maneuver, float(t), configurations[c].overrides, exit_at=x,
+                        model=model, integrator=integrator)
                 for c, t, x in zip(probe_configs, probe_throttles, probe_exits)]
     # Lanes of a block step until the last of them stops: put probes likely to stop
     # together (same exit event and plan, nearby throttle) in the same blocks.
@@ -242,7 +244,7 @@ def _coarse_exit(events):
 def find_critical_throttles(configurations, events=DEFAULT_EVENTS, throttle_range=DEFAULT_THROTTLE_RANGE,
                             coarse_step=DEFAULT_COARSE_STEP, tolerance=DEFAULT_TOLERANCE,
                             dt_s=THESIS_DT_S, overturn_roll_deg=DEFAULT_OVERTURN_ROLL_DEG,
-                            n_threads=None):
+                            n_threads=None, model=DEFAULT_MODEL, integrator=None):
     """Find, per configuration and event, the smallest peak throttle at which the event occurs.
 
     The coarse scan runs every configuration once per scan throttle, stopping at the
@@ -269,11 +271,16 @@ def find_critical_throttles(configurations, events=DEFAULT_EVENTS, throttle_rang
         Half-width of the final bracket, throttle (0.001 = 0.5 rpm of axle speed at
         motor_no_load_speed_rpm = 500 rpm, the thesis vehicle).
     dt_s : float
-        Euler step, s.
+        Integration step, s.
     overturn_roll_deg : float
         |roll| that counts as overturned, deg.
     n_threads : int, optional
         Numba threads.
+    model : str
+        Model variant of every probe (``kernels.models.VARIANTS``); the overrides are
+        checked against its parameters.
+    integrator : str, optional
+        Integrator of every probe (default: the variant's).
 
     Returns
     -------
@@ -290,7 +297,8 @@ def find_critical_throttles(configurations, events=DEFAULT_EVENTS, throttle_rang
     events = tuple(dict.fromkeys((events,) if isinstance(events, str) else events))
     check_run_settings(dt_s, overturn_roll_deg)
     check_search_settings(throttle_range, coarse_step, tolerance, events)
-    n_max_rpm = _check_configurations(configurations, dt_s)
+    integrator = resolve_integrator(model, integrator)
+    n_max_rpm = _check_configurations(configurations, dt_s, model)
 
     n_configs = len(configurations)
     unit_config = np.repeat(np.arange(n_configs), len(events))
@@ -301,7 +309,7 @@ def find_critical_throttles(configurations, events=DEFAULT_EVENTS, throttle_rang
 
     def run(probe_configs, throttles, exits, purposes):
         summary = _run_round(configurations, probe_configs, throttles, exits, dt_s,
-                             overturn_roll_deg, n_threads)
+                             overturn_roll_deg, n_threads, model, integrator)
         rounds.append((np.asarray(probe_configs), np.asarray(throttles), list(exits),
                        list(purposes), summary))
         return summary
