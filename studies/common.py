@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from kernels.models import DEFAULT_MODEL
 from sweeper.analysis.search import Configuration
 from sweeper.model.maneuvers import load_plan, resolve_plan
 from sweeper.model.thesis_vehicle import thesis_defaults
@@ -49,14 +50,19 @@ def parse_values(text, option=""):
     return values
 
 
-def parse_assignment(text, option):
-    """'name=value' or 'name=v1,v2' (for sweeps) -> (name, text after '=')."""
+def parse_assignment(text, option, models=(DEFAULT_MODEL,)):
+    """'name=value' or 'name=v1,v2' (for sweeps) -> (name, text after '=').
+
+    ``name`` must be a parameter of every model in ``models`` (the variants it will be run with).
+    """
     name, sep, value = text.partition("=")
     if not sep or not name.strip():
         raise ValueError(f"{option} expects NAME=VALUE, got {text!r}")
     name = name.strip()
-    if name not in parameter_names():
-        raise ValueError(f"{option}: unknown parameter {name!r}; valid names: {', '.join(parameter_names())}")
+    valid = [n for n in parameter_names(models[0]) if all(n in parameter_names(m) for m in models[1:])]
+    if name not in valid:
+        raise ValueError(f"{option}: unknown parameter {name!r} (models {', '.join(models)}); "
+                         f"valid names: {', '.join(valid)}")
     return name, value
 
 

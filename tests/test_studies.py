@@ -13,6 +13,7 @@ from studies import common, rollover_envelope, steady_circle_ssf, thesis_validat
 from sweeper import Rollout, simulate
 from sweeper.model.maneuvers import LISTING_PLANS
 from sweeper.model.thesis_vehicle import thesis_defaults
+from sweeper.model.vehicle import vehicle_parameters
 from sweeper.sweeps.provenance import read_provenance
 
 SMALL_GRID = ["--cg-heights", "8,14", "--stiffnesses", "10"]
@@ -30,10 +31,10 @@ def test_envelope_study_writes_readable_parquet(envelope_run):
     assert code == 0
     envelope = pd.read_parquet(out / "envelope.parquet")
     probes = pd.read_parquet(out / "probes.parquet")
-    # 3 maneuvers x 2 CG heights x 1 stiffness, two events each
-    assert len(envelope) == 12
+    # 2 models x 3 maneuvers x 2 CG heights x 1 stiffness, three events each
+    assert len(envelope) == 36
     assert set(envelope["maneuver"]) == {"jturn", "lane_change", "circle"}
-    assert set(envelope["event"]) == {"liftoff", "overturn"}
+    assert set(envelope["event"]) == {"liftoff", "tipup", "overturn"}
     for name in ("cg_height_above_axle_in", "tire_stiffness_lbf_per_in", "critical_throttle",
                  "critical_commanded_axle_speed_rpm", "left_wheel_speed_at_liftoff_rpm",
                  "right_wheel_speed_at_liftoff_rpm", "forward_speed_at_liftoff_ips",
@@ -46,8 +47,8 @@ def test_envelope_study_writes_readable_parquet(envelope_run):
     assert no_event[["critical_throttle_low", "critical_throttle_high"]].isna().all().all()
     # the coarse scan (66 throttles per configuration at the study's 0.02) then one probe per open search a round
     assert rollover_envelope.DEFAULT_COARSE_STEP == 0.02
-    assert int((probes["round"] == 0).sum()) == 6 * 66
-    assert set(probes["exit_at"]) <= {"liftoff", "overturn"}
+    assert int((probes["round"] == 0).sum()) == 2 * 6 * 66
+    assert set(probes["exit_at"]) <= {"liftoff", "tipup", "overturn"}
     assert {"peak_throttle", "status", "first_liftoff_time_s", "liftoff_seen"} <= set(probes.columns)
 
 
@@ -55,9 +56,12 @@ def test_envelope_study_writes_the_figures(envelope_run):
     _, out = envelope_run
     names = {"critical_speed_vs_cg.png", "heatmap_jturn.png", "heatmap_lane_change.png", "heatmap_circle.png",
              "detail_path.png", "detail_throttle_wheels.png", "detail_tire_forces.png"}
-    assert names <= {p.name for p in (out / "figures").iterdir()}
-    for name in names:
-        image = imread(out / "figures" / name)
+    paths = [out / "figures" / "critical_speed_vs_cg_models.png"]
+    for model in ("thesis", "physical"):  # one folder per model
+        assert names == {p.name for p in (out / "figures" / model).iterdir()}
+        paths += [out / "figures" / model / name for name in names]
+    for path in paths:
+        image = imread(path)
         assert image.ndim == 3 and image.shape[0] > 200 and image.shape[1] > 200
         assert image[..., :3].std() > 0.01  # not a blank canvas
     summary = (out / "summary.md").read_text()
@@ -75,6 +79,10 @@ def test_envelope_study_help_and_bad_input(capsys):
     assert "unknown maneuver 'figure_eight'" in capsys.readouterr().err
     assert rollover_envelope.main(["--out", "unused", "--sweep", "wheel_color=1,2"]) == 2
     assert "unknown parameter 'wheel_color'" in capsys.readouterr().err
+    # a physical-only parameter is refused with the thesis among the models, taken without it
+    assert rollover_envelope.main(["--out", "unused", "--set", "option_rim_stop=0"]) == 2
+    assert "unknown parameter 'option_rim_stop' (models thesis, physical)" in capsys.readouterr().err
+    assert not Path("unused").exists()
 
 
 def test_thesis_point_comes_from_the_thesis_vehicle():
@@ -91,7 +99,12 @@ def test_envelope_study_takes_a_user_plan_and_extra_sweeps(tmp_path):
         sweeps={"tire_damping_lbf_s_per_in": (0.3, 1.0)}, throttle_range=(0.4, 1.2), out=open("/dev/null", "w"))
     assert set(study.envelope["maneuver"]) == {"swerve"}
     assert set(study.envelope["tire_damping_lbf_s_per_in"]) == {0.3, 1.0}
-    assert (tmp_path / "out" / "figures" / "critical_speed_vs_cg_tire_damping_lbf_s_per_in=0.3.png").is_file()
+    assert set(study.envelope["model"]) == {"thesis", "physical"}
+    figures = tmp_path / "out" / "figures"
+    for name in ("thesis/critical_speed_vs_cg_tire_damping_lbf_s_per_in=0.3.png",
+                 "physical/heatmap_swerve_tire_damping_lbf_s_per_in=1.png",
+                 "critical_speed_vs_cg_models_tire_damping_lbf_s_per_in=0.3.png"):
+        assert (figures / name).is_file()
 
 
 @pytest.fixture(scope="module")
@@ -208,9 +221,11 @@ def test_envelope_outputs_carry_their_provenance(envelope_run):
     for name in ("envelope.parquet", "probes.parquet", "transitions.parquet"):
         record = read_provenance(out / name)
         assert record["made_by"] == "studies.rollover_envelope"
-        assert record["model_variant"] == "thesis" and record["integrator"] == "euler"
+        assert record["model_variant"] == "thesis, physical" and record["integrator"] == "euler, rk4"
+        assert record["arguments"]["models"] == {"thesis": "euler", "physical": "rk4"}
         assert record["dt_s"] == 0.001 and record["overturn_roll_deg"] == 90.0
-        assert record["vehicle_defaults"] == thesis_defaults()
+        assert record["vehicle_defaults"]["thesis"] == thesis_defaults()
+        assert record["vehicle_defaults"]["physical"]["hull_top_z_in"] == -12.0
         assert record["arguments"]["settle_s"] == rollover_envelope.DEFAULT_SETTLE_S
         assert record["arguments"]["grid"]["cg_height_above_axle_in"] == [8.0, 14.0]
         assert record["arguments"]["maneuvers"][0]["times_s"][-1] == 8.0  # jturn's 6 s + 2 s settle
@@ -219,7 +234,7 @@ def test_envelope_outputs_carry_their_provenance(envelope_run):
         assert set(record["versions"]) >= {"numba", "numpy", "pandas", "pyarrow", "matplotlib"}
     summary = (out / "summary.md").read_text()
     head = summary[:summary.index("- configurations")]
-    assert "made by: `studies.rollover_envelope`" in head and "integrator euler, dt 0.001 s" in head
+    assert "made by: `studies.rollover_envelope`" in head and "integrator euler, rk4, dt 0.001 s" in head
     assert "numba " in head and "settle_s = 2.0" in head
     manifest = json.loads((out / "_study.json").read_text())
     assert manifest["study"] == "studies.rollover_envelope"
@@ -240,7 +255,8 @@ def test_envelope_summary_names_the_settle_phase_guarantee_and_interruptions(env
 
 
 def test_non_monotone_table_says_what_interrupted_each_end():
-    envelope = pd.DataFrame({"configuration_id": [0, 1], "maneuver": "jturn", "cg_height_above_axle_in": [14.0, 8.0],
+    envelope = pd.DataFrame({"configuration_id": [0, 1], "model": "thesis", "maneuver": "jturn",
+                             "cg_height_above_axle_in": [14.0, 8.0],
                              "tire_stiffness_lbf_per_in": 40.0, "event": "overturn", "non_monotone": [True, False],
                              "interrupted_by": ["pitchover", None],
                              "critical_commanded_axle_speed_rpm": [380.0, 700.0]})
@@ -248,7 +264,7 @@ def test_non_monotone_table_says_what_interrupted_each_end():
                                 "axle_speed_below_rpm": [379.5, 400.0], "axle_speed_above_rpm": [380.5, 450.0],
                                 "status_without_event": ["plan end", "pitchover"]})
     text = rollover_envelope.non_monotone_text(envelope, transitions)
-    assert "| jturn | 14 | 40 | overturn | 380 | onset 379.5-380.5; end 400.0-450.0 | pitchover |" in text
+    assert "| thesis | jturn | 14 | 40 | overturn | 380 | onset 379.5-380.5; end 400.0-450.0 | pitchover |" in text
     assert "| 8 |" not in text
 
 
@@ -260,14 +276,18 @@ def test_envelope_heatmaps_share_one_colour_scale():
 def test_detail_runs_are_apart_and_include_the_thesis_speeds(envelope_run):
     _, out = envelope_run
     envelope = pd.read_parquet(out / "envelope.parquet")
-    configurations = [common.Configuration(m, {"cg_height_above_axle_in": h, "tire_stiffness_lbf_per_in": k})
-                      for m, h, k in zip(envelope["maneuver"], envelope["cg_height_above_axle_in"],
-                                         envelope["tire_stiffness_lbf_per_in"])][::2]
-    detail = rollover_envelope._detail_runs(envelope, configurations, "lane_change")
-    rpm = sorted(run["throttle"] * 500.0 for run in detail["runs"])
-    assert min(np.diff(rpm)) >= rollover_envelope.DETAIL_MIN_SEPARATION_RPM
-    labels = " ".join(run["label"] for run in detail["runs"])
-    assert "thesis's safe speed: 430.0 rpm" in labels and "thesis's overturn speed: 510.0 rpm" in labels
+    inputs = envelope.drop_duplicates("configuration_id").sort_values("configuration_id")
+    assert list(inputs["configuration_id"]) == list(range(12))  # unique across the models
+    configurations = [common.Configuration(row["maneuver"], {
+        name: row[name] for name in ("cg_height_above_axle_in", "tire_stiffness_lbf_per_in", "hull_top_z_in")
+        if pd.notna(row[name])}) for _, row in inputs.iterrows()]
+    for model in ("thesis", "physical"):
+        detail = rollover_envelope._detail_runs(envelope, configurations, "lane_change", model)
+        assert {run["rollout"].model for run in detail["runs"]} == {model}
+        rpm = sorted(run["throttle"] * 500.0 for run in detail["runs"])
+        assert min(np.diff(rpm)) >= rollover_envelope.DETAIL_MIN_SEPARATION_RPM
+        labels = " ".join(run["label"] for run in detail["runs"])
+        assert "thesis's safe speed: 430.0 rpm" in labels and "thesis's overturn speed: 510.0 rpm" in labels
 
 
 def test_study_refuses_a_folder_with_files_it_did_not_write(tmp_path, capsys):
@@ -362,3 +382,134 @@ def test_detail_runs_leave_out_a_run_too_close_to_another():
     detail = rollover_envelope._detail_runs(envelope, [common.Configuration("lane_change")], "lane_change")
     labels = [run["label"].split(":")[0] for run in detail["runs"]]
     assert labels == ["thesis's safe speed", "just above overturn", "thesis's overturn speed"]
+
+
+def _rpm_text(envelope, model, maneuver, event):
+    row = envelope[(envelope["model"] == model) & (envelope["maneuver"] == maneuver)
+                   & (envelope["event"] == event)].iloc[0]
+    return common.format_rpm(row["critical_commanded_axle_speed_rpm"]) + ("*" if row["non_monotone"] else "")
+
+
+def test_envelope_study_writes_both_models_rows(envelope_run):
+    _, out = envelope_run
+    for name in ("envelope.parquet", "probes.parquet", "transitions.parquet"):
+        table = pd.read_parquet(out / name)
+        assert list(table.columns[:3]) == ["configuration_id", "model", "integrator"]
+        assert set(zip(table["model"], table["integrator"])) == {("thesis", "euler"), ("physical", "rk4")}
+    envelope = pd.read_parquet(out / "envelope.parquet")
+    assert envelope.groupby("model").size().to_dict() == {"thesis": 18, "physical": 18}
+    assert envelope.groupby("model")["configuration_id"].nunique().to_dict() == {"thesis": 6, "physical": 6}
+    # physical's hull top follows G up (CG 14 in: top 16 in above the axles); the thesis has no hull
+    hull = envelope.groupby(["model", "cg_height_above_axle_in"])["hull_top_z_in"].first()
+    assert hull[("physical", 8.0)] == -12.0 and hull[("physical", 14.0)] == -16.0
+    assert envelope.loc[envelope["model"] == "thesis", "hull_top_z_in"].isna().all()
+    # the models differ where the thesis model's tires bottom out: its overturns are not physical's
+    probes = pd.read_parquet(out / "probes.parquet")
+    thesis_min = probes.loc[probes["model"] == "thesis", "min_normal_force_LF_lbf"].min()
+    physical_min = probes.loc[probes["model"] == "physical", "min_normal_force_LF_lbf"].min()
+    assert thesis_min < 0.0 <= physical_min  # the listing's force turns down; the unilateral tire's never does
+    attribution = pd.read_parquet(out / "attribution.parquet")
+    assert set(attribution["model"]) == {"physical"}
+    assert "every option" in set(attribution["options_at_listing"])
+    assert "option_hull_contact = off" in set(attribution["options_at_listing"])
+
+
+def test_envelope_summary_sets_the_models_side_by_side(envelope_run):
+    _, out = envelope_run
+    summary = (out / "summary.md").read_text()
+    envelope = pd.read_parquet(out / "envelope.parquet")
+    section = summary[summary.index("### The models side by side: thesis, physical"):summary.index("### Non-monotone")]
+    assert "CG 8 in above the axle, k = 10 lbf/in" in section  # of 8 and 14, the nearer to the thesis's 10
+    near = envelope[envelope["cg_height_above_axle_in"] == 8.0]
+    for maneuver in ("jturn", "lane_change", "circle"):
+        for event, name in (("liftoff", "lift-off"), ("tipup", "tip-up"), ("overturn", "overturn")):
+            cells = [_rpm_text(near, model, maneuver, event) for model in ("thesis", "physical")]
+            assert f"| {maneuver} | {name} | {cells[0]} | {cells[1]} |" in section
+        assert f"- **{maneuver}**: physical " in section
+    for model in ("thesis", "physical"):
+        odd = int(envelope.loc[envelope["model"] == model, "non_monotone"].sum())
+        assert f"{model} {odd} of 18 (" in section
+    # the thesis's stated speeds, each held against both models
+    for maneuver, rpm in (("lane_change", 510), ("jturn", 530), ("lane_change", 430), ("jturn", 415)):
+        line = next(line for line in section.splitlines() if line.startswith(f"| {maneuver} |")
+                    and f"at {rpm} rpm (5.4." in line)
+        assert line.count("**agrees**") + line.count("**disagrees**") == 2
+    assert "`hull_top_z_in` = min(-12, -(h + 2)) in" in section
+    assert "| every option |" in section and "| (thesis model) |" in section
+
+
+def _comparison(hub_below_s=4.9, hull_s=4.5):
+    """A Comparison of one maneuver, made up: thesis overturns at 494 rpm, physical at 648."""
+    def rows(model, lift, over, odd=False):
+        return {"model": model, "maneuver": "jturn", "event": ["liftoff", "overturn"], "outcome": "found",
+                "critical_commanded_axle_speed_rpm": [lift, over], "non_monotone": [False, odd],
+                "search_limit_axle_speed_rpm": 750.0, "cg_height_above_axle_in": 10.0,
+                "tire_stiffness_lbf_per_in": 10.0}
+    near = pd.concat([pd.DataFrame(rows("thesis", 440.0, 494.0)), pd.DataFrame(rows("physical", 423.0, 648.0, True))],
+                     ignore_index=True)
+    run = {"maneuver": "jturn", "commanded_axle_speed_rpm": 494.4, "status": "overturned", "overturn_time_s": 5.24,
+           "max_abs_roll_deg": 90.0, "lowest_hub_height_in": -6.0, "hub_below_ground_tire": "LF",
+           "hub_below_ground_time_s": hub_below_s, "normal_force_while_below_lbf": -39.0,
+           "hull_contact_time_s": np.nan, "hull_contact_side": None}
+    physical = {**run, "status": "lifted", "overturn_time_s": np.nan, "max_abs_roll_deg": 6.0,
+                "lowest_hub_height_in": 1.4, "hub_below_ground_tire": None, "hub_below_ground_time_s": np.nan,
+                "normal_force_while_below_lbf": np.nan, "hull_contact_time_s": hull_s, "hull_contact_side": "bottom"}
+    evidence = pd.DataFrame([{"model": "thesis", **run}, {"model": "physical", **physical}])
+    attribution = pd.DataFrame({
+        "model": "physical", "maneuver": "jturn", "event": ["liftoff", "overturn"] * 2,
+        "options_at_listing": ["option_hull_contact = off"] * 2 + ["every option"] * 2,
+        "critical_commanded_axle_speed_rpm": [423.0, 537.0, 441.0, 494.0], "non_monotone": False})
+    return rollover_envelope.Comparison(near, pd.DataFrame(), attribution, evidence)
+
+
+def test_why_sentence_says_what_the_runs_measured():
+    text = rollover_envelope.why_sentence(_comparison(), "physical", "jturn")
+    assert text.startswith("physical overturns at 648 rpm (non-monotone), thesis overturns at 494 rpm: at 494.4 rpm")
+    assert "LF hub passes below the ground at 4.90 s, 0.34 s before |roll| passes 90 deg" in text
+    assert "its tire force then points down (to -39 lbf" in text
+    assert "no hub comes closer than 1.4 in to the ground, the hull's bottom touches the ground at 4.50 s" in text
+    assert "`option_hull_contact = off` moves physical's overturn most (to 537 rpm)" in text
+    assert "with every option at the listing's it overturns at 494 rpm" in text
+    assert "lift-off (423 vs 440 rpm) moves most with `every option`" not in text
+    # other measurements, other words: nothing is typed in
+    comparison = _comparison(hub_below_s=np.nan, hull_s=np.nan)
+    comparison.evidence.loc[comparison.evidence["model"] == "thesis", "lowest_hub_height_in"] = 0.9
+    text = rollover_envelope.why_sentence(comparison, "physical", "jturn")
+    assert "below the ground" not in text and "hull" not in text.split("; set back")[0]
+    assert "the thesis model no hub comes closer than 0.9 in to the ground and it overturns at 5.24 s" in text
+
+
+def test_envelope_models_option_is_checked(capsys):
+    assert rollover_envelope.main(["--out", "unused", "--models", "thesis,fancy"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1
+    assert "--models: unknown model 'fancy'; registered: thesis, physical, physical_euler_angles" in err
+    assert rollover_envelope.main(["--out", "unused", "--models", ","]) == 2
+    assert "--models: no model given" in capsys.readouterr().err
+    assert not Path("unused").exists()
+
+
+def test_hull_top_follows_a_raised_cg_for_physical(tmp_path, capsys):
+    rule = rollover_envelope.model_overrides
+    cg = "cg_height_above_axle_in"
+    assert rule({cg: 18.0}, "physical")["hull_top_z_in"] == -20.0  # 2 in above G, as on the default vehicle
+    assert rule({cg: 10.0}, "physical")["hull_top_z_in"] == -12.0
+    assert rule({cg: 4.0}, "physical")["hull_top_z_in"] == -12.0  # never below the default top
+    assert rule({cg: 18.0}, "thesis") == {cg: 18.0}
+    assert rule({cg: 18.0, "hull_top_z_in": -30.0}, "physical")["hull_top_z_in"] == -30.0  # given: kept
+    with pytest.raises(ValueError, match="the hull must enclose G"):
+        vehicle_parameters({cg: 18.0}, model="physical")
+    study = rollover_envelope.run_study(tmp_path / "cg18", ["jturn"], (18.0,), (10.0,), models=("physical",),
+                                        throttle_range=(0.4, 1.0), coarse_step=0.1, events=("liftoff",),
+                                        out=open("/dev/null", "w"))
+    row = study.envelope.iloc[0]
+    assert row["model"] == "physical" and row["hull_top_z_in"] == -20.0 and row["outcome"] == "found"
+    summary = (tmp_path / "cg18" / "summary.md").read_text()
+    assert "hull: top raised for CG heights 18 in (to -20 in)" in summary
+    assert "The models side by side" not in summary  # one model: nothing to set beside it
+    # a hull the user gives that does not enclose G is refused as before: one line
+    assert rollover_envelope.main(["--out", str(tmp_path / "refused"), "--models", "physical", "--maneuvers", "jturn",
+                                   "--cg-heights", "18", "--stiffnesses", "10", "--set", "hull_top_z_in=-12"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "the hull must enclose G: cg_z_in = -18 in" in err
+    assert not (tmp_path / "refused").exists()
