@@ -362,3 +362,11 @@ def test_tipup_search_on_the_thesis_model():
                              Rollout("jturn", float(row["critical_throttle_low"]), stiff)]).itertuples()
     assert above.status == "tipped_up" and above.tipup_time_s == row["event_time_s"]
     assert below.status == "lifted" and np.isnan(below.tipup_time_s)
+
+
+def test_an_option_given_by_name_becomes_its_code_in_the_configuration_table():
+    from sweeper.analysis.search import Configuration, configuration_frame
+
+    frame = configuration_frame([Configuration("jturn", {"option_tire_shape": "disc"}),
+                                 Configuration("jturn", {"option_tire_shape": 0.0})])
+    assert frame["option_tire_shape"].tolist() == [2.0, 0.0]

@@ -55,7 +55,7 @@ import numpy as np
 import pandas as pd
 
 from kernels import layout
-from kernels.models import DEFAULT_MODEL
+from kernels.models import DEFAULT_MODEL, VARIANTS
 
 from ..model.maneuvers import resolve_plan
 from ..model.rollout import Rollout, check_run_settings, pack, resolve_integrator
@@ -187,8 +187,19 @@ def configuration_frame(configurations):
     frame = {"configuration_id": np.arange(len(configurations)),
              "maneuver": [c.plan.name for c in configurations]}
     for name in names:
-        frame[name] = [float(c.overrides[name]) if name in c.overrides else np.nan for c in configurations]
+        frame[name] = [_as_number(name, c.overrides[name]) if name in c.overrides else np.nan
+                       for c in configurations]
     return pd.DataFrame(frame)
+
+
+def _as_number(name, value):
+    """A parameter's value as a number: an option's choice given by name becomes its code."""
+    if isinstance(value, str):
+        for entry in VARIANTS.values():
+            for parameter in entry.parameters:
+                if parameter.name == name:
+                    return float(parameter.code_of(value))
+    return float(value)
 
 
 def _run_round(configurations, probe_configs, probe_throttles, probe_exits, dt_s,
