@@ -55,7 +55,7 @@ DERIVED = _rows.group("PhysicalDerived", (
     "tire_half_width_in",
     "rim_fraction",                               # rim_stop_deflection / tire radius
     "ground_normal", "unilateral", "rim_stop", "gyroscopic", "hull_contact",  # options, 0/1
-    "sphere", "torus", "disc",                    # option_tire_shape, one of them 1
+    "torus", "disc",                              # option_tire_shape (neither: the sphere)
 ))
 
 HUB_FROM_G = _rows.span(3 * len(TIRES))

@@ -68,7 +68,6 @@ def _init_lane(W, l, params):
     W[DERIVED.gyroscopic * LANES + l] = params[COLUMN.option_gyroscopic]
     W[DERIVED.hull_contact * LANES + l] = params[COLUMN.option_hull_contact]
     shape = params[COLUMN.option_tire_shape]
-    W[DERIVED.sphere * LANES + l] = 1.0 if shape == 0.0 else 0.0
     W[DERIVED.torus * LANES + l] = 1.0 if shape == 1.0 else 0.0
     W[DERIVED.disc * LANES + l] = 1.0 if shape == 2.0 else 0.0
     W[CONTROL.inv_gravity_s2_per_in * LANES + l] = 1.0 / params[COLUMN.gravity_ips2] if (
