@@ -86,22 +86,10 @@ def atan2(y, x):
     """Angle of (x, y) in (-pi, pi], rad; 0 for (0, 0). Branch-free (selects), within a
     few ulp of the correctly rounded result, and never divides by zero or forms an
     infinity (the kernels are compiled assuming finite arithmetic)."""
-    ax = abs(x)
-    ay = abs(y)
-    big = ax if ax > ay else ay
-    small = ay if ax > ay else ax
-    upper = small > 0.66 * big  # atan(a) = pi/4 + atan((a - 1)/(a + 1)) for a = small/big
-    numerator = small - big if upper else small
-    denominator = small + big if upper else big
-    t = numerator / (denominator if denominator > 0.0 else 1.0)  # |t| <= 0.66
-    z = t * t
-    p = (((_AT_P0 * z + _AT_P1) * z + _AT_P2) * z + _AT_P3) * z + _AT_P4
-    q = ((((z + _AT_Q0) * z + _AT_Q1) * z + _AT_Q2) * z + _AT_Q3) * z + _AT_Q4
-    r = t + t * z * p / q
-    r = (_PIO4 + 0.5 * _MOREBITS) + r if upper else r  # atan(a) in [0, pi/4]
-    r = (_PIO2 - r) + _MOREBITS if ay > ax else r  # atan(|y| / |x|) in [0, pi/2]
-    r = (_PI - r) + 2.0 * _MOREBITS if x < 0.0 else r
-    return -r if y < 0.0 else r
+    numerator, denominator, upper, steep = _atan2_reduce(y, x)
+    t = numerator / denominator
+    p, q = _atan2_pq(t)
+    return _atan2_finish(t, p / q, upper, steep, x, y)
 
 
 @njit(inline="always", **FAST)
