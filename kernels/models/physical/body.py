@@ -223,12 +223,14 @@ def tire_on_chassis(W, l, tire):
     W[(OUTPUT.normal_force_LF_lbf + tire) * LANES + l] = load
     W[(OUTPUT.contact_LF + tire) * LANES + l] = 1.0 if in_contact else 0.0
 
+
 @_kernel(inline="always", **FAST)
 def tire_sum(W, l, k, first, last):
     total = W[(TIRE_ROWS + TIRE_STRIDE * first + k) * LANES + l]
     for tire in range(first + 1, last + 1):
         total += W[(TIRE_ROWS + TIRE_STRIDE * tire + k) * LANES + l]
     return total
+
 
 @_kernel(inline="always", **FAST)
 def assemble(W, l):

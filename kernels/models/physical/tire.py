@@ -10,6 +10,7 @@ from numba import njit
 
 from ...flags import FAST
 from ...layout import LANES
+from ..thesis.tire import friction_forces
 from .layout import DERIVED, SIDE, P
 
 _TINY_SQ = 1e-24
@@ -154,17 +155,8 @@ def tire_contact(W, l, side_row, hx, hy, hz, vx, vy, vz):
 
     v_rol = r_x * vx + r_y * vy + r_z * vz
     v_lat = l_x * vx + l_y * vy + l_z * vz
-    slip = v_roll - v_rol
-    mu_trac = abs(slip) * inv_vsat_trac
-    mu_trac = mu * (mu_trac if mu_trac < 1.0 else 1.0)
-    mu_lat = abs(v_lat) * inv_vsat_lat
-    mu_lat = mu * (mu_lat if mu_lat < 1.0 else 1.0)
-    mu_roll = v_roll * inv_vsat_rr
-    mu_roll = mu_rr * (mu_roll if mu_roll < 1.0 else 1.0)
-    sign_slip = (1.0 if slip > 0.0 else 0.0) - (1.0 if slip < 0.0 else 0.0)
-    sign_lat = (1.0 if v_lat > 0.0 else 0.0) - (1.0 if v_lat < 0.0 else 0.0)
-    f_rol = mu_trac * f_nor * sign_slip + (-(mu_roll * f_nor))
-    f_lat = -mu_lat * f_nor * sign_lat
+    f_rol, f_lat = friction_forces(f_nor, v_roll - v_rol, v_lat, v_roll, mu, mu_rr, inv_vsat_trac,
+                                   inv_vsat_lat, inv_vsat_rr)
 
     fx = f_nor * nx + f_rol * r_x + f_lat * l_x
     fy = f_rol * r_y + f_lat * l_y

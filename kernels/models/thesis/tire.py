@@ -42,6 +42,25 @@ def rolling_direction(wx, wy, wz, axle_x, axle_y, spin_threshold_sq):
 
 
 @njit(inline="always", **FAST)
+def friction_forces(f_nor, slip, v_lat, v_roll, mu, mu_rr, inv_vsat_trac, inv_vsat_lat, inv_vsat_rr):
+    """The listing's friction law: rolling and lateral force (lbf) of a tire pressed by f_nor
+    (lbf) with slip and lateral speed (in/s) and rolling speed v_roll (in/s). Each
+    coefficient rises linearly with its speed and saturates at 1 / inv_vsat (in/s)."""
+    # min([x 1]) as Octave computes it (a NaN x gives 1); sign(x) as MATLAB's
+    mu_trac = abs(slip) * inv_vsat_trac
+    mu_trac = mu * (mu_trac if mu_trac < 1.0 else 1.0)
+    mu_lat = abs(v_lat) * inv_vsat_lat
+    mu_lat = mu * (mu_lat if mu_lat < 1.0 else 1.0)
+    mu_roll = v_roll * inv_vsat_rr
+    mu_roll = mu_rr * (mu_roll if mu_roll < 1.0 else 1.0)
+    sign_slip = (1.0 if slip > 0.0 else 0.0) - (1.0 if slip < 0.0 else 0.0)
+    sign_lat = (1.0 if v_lat > 0.0 else 0.0) - (1.0 if v_lat < 0.0 else 0.0)
+    f_rol = mu_trac * f_nor * sign_slip + (-(mu_roll * f_nor))
+    f_lat = -mu_lat * f_nor * sign_lat
+    return f_rol, f_lat
+
+
+@njit(inline="always", **FAST)
 def tire_contact(hub_x, hub_y, hub_z, hub_vx, hub_vy, hub_vz, roll_ux, roll_uy, spin,
                  radius, stiffness, damping, mu, mu_rr, inv_vsat_trac, inv_vsat_lat, inv_vsat_rr,
                  tan_slope):
@@ -97,20 +116,9 @@ def tire_contact(hub_x, hub_y, hub_z, hub_vx, hub_vy, hub_vz, roll_ux, roll_uy, 
     v_rol = r_x * hub_vx + r_y * hub_vy
     v_lat = roll_ux * hub_vy - roll_uy * hub_vx
 
-    slip = v_roll - v_rol
-    # min([x 1]) as Octave computes it (a NaN x gives 1); sign(x) as MATLAB's
-    mu_trac = abs(slip) * inv_vsat_trac
-    mu_trac = mu * (mu_trac if mu_trac < 1.0 else 1.0)
-    mu_lat = abs(v_lat) * inv_vsat_lat
-    mu_lat = mu * (mu_lat if mu_lat < 1.0 else 1.0)
-    mu_roll = v_roll * inv_vsat_rr
-    mu_roll = mu_rr * (mu_roll if mu_roll < 1.0 else 1.0)
-    sign_slip = (1.0 if slip > 0.0 else 0.0) - (1.0 if slip < 0.0 else 0.0)
-    sign_lat = (1.0 if v_lat > 0.0 else 0.0) - (1.0 if v_lat < 0.0 else 0.0)
-
     f_nor = stiffness * (radius - rolling_radius) - damping * v_nor
-    f_rol = mu_trac * f_nor * sign_slip + (-(mu_roll * f_nor))
-    f_lat = -mu_lat * f_nor * sign_lat
+    f_rol, f_lat = friction_forces(f_nor, v_roll - v_rol, v_lat, v_roll, mu, mu_rr, inv_vsat_trac,
+                                   inv_vsat_lat, inv_vsat_rr)
 
     fx = f_rol * r_x - f_lat * roll_uy
     fy = f_rol * r_y + f_lat * roll_ux
