@@ -163,11 +163,13 @@ def _record_trajectories(W, vehicles, record_every, n_states, traj, traj_rows):
 @njit(**FAST)
 def _run_chunk(model, integrator, first, stop, stride, params, plan_times_s, plan_left,
                plan_right, plan_rows, peak, exit_mode, dt_s, overturn_roll_deg, record_every,
-               out, traj, traj_rows):
+               out, traj, traj_rows, terrain_grid):
     """Simulate vehicles first, first + stride, ... (< stop) through one lane block,
     refilling lanes as they stop (see ``run_batch`` for the arguments)."""
     n_rows, n_states, _ = variant_sizes(model)
-    W = aligned_work_array(n_rows * LANES)
+    W = aligned_work_array(n_rows * LANES + terrain_grid.size)
+    for k in range(terrain_grid.size):  # after the lane rows, shared by the block's lanes
+        W[n_rows * LANES + k] = terrain_grid[k]
     W_bits = W.view(np.int64)
     refused = np.zeros(LANES, dtype=np.bool_)
     stopping = np.zeros(LANES, dtype=np.bool_)
@@ -218,7 +220,7 @@ def _run_chunk(model, integrator, first, stop, stride, params, plan_times_s, pla
 @njit(nogil=True, cache=True, **FAST)
 def run_chunk(model, integrator, first, stop, stride, params, plan_times_s, plan_left,
               plan_right, plan_rows, peak, exit_mode, dt_s, overturn_roll_deg, record_every,
-              out, traj, traj_rows):
+              out, traj, traj_rows, terrain_grid):
     """``_run_chunk`` compiled for the literal (model, integrator) pair, releasing the GIL
     so chunks run in parallel threads. The body stays this small because a call with
     plain ints is typed once before Numba asks for the literals."""
@@ -226,12 +228,12 @@ def run_chunk(model, integrator, first, stop, stride, params, plan_times_s, plan
     numba.literally(integrator)
     _run_chunk(model, integrator, first, stop, stride, params, plan_times_s, plan_left,
                plan_right, plan_rows, peak, exit_mode, dt_s, overturn_roll_deg, record_every,
-               out, traj, traj_rows)
+               out, traj, traj_rows, terrain_grid)
 
 
 def run_batch(model, integrator, params, plan_times_s, plan_left, plan_right, plan_rows, peak,
               exit_mode, dt_s, overturn_roll_deg, record_every, out, traj, traj_rows, n_chunks,
-              n_threads=1):
+              n_threads=1, terrain_grid=None):
     """Simulate a batch of vehicles: one summary row per vehicle into out, and trajectories.
 
     Parameters
@@ -267,11 +269,16 @@ def run_batch(model, integrator, params, plan_times_s, plan_left, plan_right, pl
         vehicles. A vehicle's row is the same whatever the chunking.
     n_threads : int
         Threads running the chunks (each chunk call releases the GIL).
+    terrain_grid : (K,) float64 or None
+        A heightfield the batch's lanes may drive on (``kernels.models.physical.layout
+        .HEIGHTFIELD``: its header, then its heights), copied after each block's lane
+        rows; None: none.
     """
     n = params.shape[0]
+    terrain_grid = _NO_GRID if terrain_grid is None else np.ascontiguousarray(terrain_grid, dtype=np.float64)
     n_chunks = max(1, min((n + LANES - 1) // LANES, int(n_chunks)))
     arrays = (params, plan_times_s, plan_left, plan_right, plan_rows, peak, exit_mode)
-    tail = (dt_s, overturn_roll_deg, record_every, out, traj, traj_rows)
+    tail = (dt_s, overturn_roll_deg, record_every, out, traj, traj_rows, terrain_grid)
     runner = _compiled_chunk(model, integrator, arrays + tail)
     first = 0
     if runner is None:  # first call of this pair and these types: compile (or load) it
@@ -293,6 +300,8 @@ def run_batch(model, integrator, params, plan_times_s, plan_left, plan_right, pl
         for done in [pool.submit(chunk, c) for c in range(first, n_chunks)]:
             done.result()
 
+
+_NO_GRID = np.zeros(0)
 
 _COMPILED = {}
 """(model, integrator, argument types) -> run_chunk's compiled entry point."""
@@ -320,7 +329,8 @@ def _compiled_chunk(model, integrator, arguments):
 
 
 def run(model, integrator_name, params, plan_times_s, plan_left, plan_right, plan_rows, peak,
-        exit_mode, dt_s, overturn_roll_deg, record_every=0, max_records=0, n_chunks=None):
+        exit_mode, dt_s, overturn_roll_deg, record_every=0, max_records=0, n_chunks=None,
+        terrain_grid=None):
     """Run a packed batch with the named model variant and integrator (see ``run_batch``).
 
     Returns ``out`` (N, len(result_names)) and, with ``record_every`` > 0, ``traj``
@@ -342,5 +352,5 @@ def run(model, integrator_name, params, plan_times_s, plan_left, plan_right, pla
         n_chunks = chunks_for(n_threads)
     run_batch(entry.code, method.code, params, plan_times_s, plan_left, plan_right, plan_rows,
               peak, exit_mode, float(dt_s), float(overturn_roll_deg), int(record_every), out,
-              traj, traj_rows, int(n_chunks), n_threads)
+              traj, traj_rows, int(n_chunks), n_threads, terrain_grid)
     return out, traj, traj_rows

@@ -144,6 +144,12 @@ def _record_lane(W, l, dt_s):
     forward = W[OUTPUT.forward_speed_ips * LANES + l]
     left_rpm = W[OUTPUT.left_wheel_speed_rad_per_s * LANES + l] * _RAD_S_TO_RPM
     right_rpm = W[OUTPUT.right_wheel_speed_rad_per_s * LANES + l] * _RAD_S_TO_RPM
+    max_left = W[SUMMARY.max_left_wheel_speed_rpm * LANES + l]
+    max_right = W[SUMMARY.max_right_wheel_speed_rpm * LANES + l]
+    W[SUMMARY.max_left_wheel_speed_rpm * LANES + l] = (abs(left_rpm) if keep & (abs(left_rpm) > max_left)
+                                                       else max_left)
+    W[SUMMARY.max_right_wheel_speed_rpm * LANES + l] = (abs(right_rpm) if keep & (abs(right_rpm) > max_right)
+                                                        else max_right)
     lateral_g = W[OUTPUT.lateral_accel_ips2 * LANES + l] * W[CONTROL.inv_gravity_s2_per_in * LANES + l]
     first = _first_time(W, l, SUMMARY.first_liftoff_time_s, SUMMARY.forward_speed_at_liftoff_ips,
                         active & (first_lifting >= 0.0), t, forward, left_rpm, right_rpm, lateral_g)

@@ -122,6 +122,8 @@ SUMMARY_FIELDS = (
     "rest_position_code",
     "max_abs_roll_deg",
     "max_abs_pitch_deg",
+    "max_left_wheel_speed_rpm",
+    "max_right_wheel_speed_rpm",
     "distance_travelled_in",
     *(f"liftoff_time_{tire}_s" for tire in TIRES),
     *(f"min_normal_force_{tire}_lbf" for tire in TIRES),

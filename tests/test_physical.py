@@ -21,7 +21,7 @@ from sweeper.model.maneuvers import Plan, plan_named, with_settle
 from sweeper.model.vehicle import vehicle_parameters
 
 OPTIONS = ("option_tire_normal", "option_unilateral_tire", "option_rim_stop", "option_tire_shape",
-           "option_gyroscopic", "option_hull_contact")
+           "option_rolling_direction", "option_gyroscopic", "option_hull_contact")
 OFF = dict.fromkeys(OPTIONS, 0.0)
 LOADS = [f"normal_force_{tire}_lbf" for tire in TIRES]
 STILL = Plan("still", (0.0, 6.0), (0.0, 0.0), (0.0, 0.0), "no throttle")
@@ -90,6 +90,11 @@ OPTION_BOUNDS = {
     # 2.1 / 386 = 28 in*lbf about the roll axis, 1.8 lbf across the 16 in track, 0.6 per
     # tire. Measured: 0.47 / 0.47 lbf, 0.18 / 0.12 deg, path 1.9 / 1.7 in
     "option_gyroscopic": (4.0, 0.4, 1.0),
+    # the listing rolls the tire along -(w x rho) of the wheels' whole angular velocity:
+    # the chassis's roll rate tilts that direction off the tread by w_x / thd (~0.01 at
+    # speed, more while the wheels spin up), turning a part of the ~8 lbf traction across
+    # the tire. Measured: 0.08 / 0.54 lbf, 0.04 / 0.10 deg, path 0.12 / 0.10 in
+    "option_rolling_direction": (0.5, 0.3, 1.2),
 }
 """(path in, roll deg, load lbf): the largest difference from `thesis` over the run with
 the option on alone, and why it is that size."""

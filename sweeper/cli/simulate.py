@@ -9,8 +9,9 @@ from kernels.integrators import INTEGRATORS
 from kernels.layout import EXIT_MODES
 from kernels.models import DEFAULT_MODEL, VARIANTS
 
-from ..model.maneuvers import plan_names
+from ..model.maneuvers import load_plan, plan_names
 from ..model.rollout import Rollout
+from ..model.terrain import FLAT, parse_terrain
 from ..model.thesis_vehicle import THESIS_DT_S
 from ..model.vehicle import parameter_names
 from ..run.simulation import DEFAULT_OVERTURN_ROLL_DEG, simulate, trajectory
@@ -24,6 +25,15 @@ EPILOG = """examples:
   sweeper simulate --maneuver jturn --peak-throttle 0.9
   sweeper simulate --maneuver lane_change --peak-throttle 1.02 --set tire_stiffness_lbf_per_in=20
   sweeper simulate --maneuver jturn --peak-throttle 1.0 --trajectory jturn.parquet --every 10
+  sweeper simulate --model physical --maneuver jturn --peak-throttle 0.8 --terrain plane,cross_slope_deg=10
+  sweeper simulate --model physical --maneuver straight --peak-throttle 0.8 \
+      --terrain planks,height_in=1,width_in=4,x_in=300
+  sweeper simulate --model physical --set drive=torque --maneuver torque_plan.toml --peak-throttle 1
+
+terrain for --terrain (the `physical` variants; `thesis` has the listing's ground only):
+  flat | plane,grade_deg=G,cross_slope_deg=C[,tilt_rate_deg_per_s=R][,friction_scale=F]
+  | planks,height_in=H[,width_in=W,edge_radius_in=E,x_in=X,angle_deg=A][,plane fields]
+  | FILE.toml with a [terrain] table (several planks: [[terrain.planks]])
 
 parameters for --set (units in the names):
   """ + "\n  ".join(parameter_names())
@@ -34,7 +44,10 @@ def add_parser(subparsers):
         "simulate", help=HELP, description=HELP + ".", epilog=EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--maneuver", default="jturn", metavar="NAME",
-                        help=f"throttle plan: {', '.join(plan_names())} (default: jturn)")
+                        help=f"throttle plan: {', '.join(plan_names())}, or a plan file (.toml, .csv: "
+                             f"times_s, left, right) (default: jturn)")
+    parser.add_argument("--terrain", default=None, metavar="TERRAIN",
+                        help="the ground (see below; default: flat)")
     parser.add_argument("--peak-throttle", type=float, default=0.9, metavar="X",
                         help="peak throttle multiplying the plan, the listing's 'speed'; "
                              "x motor_no_load_speed_rpm (500 rpm for the thesis vehicle) = commanded "
@@ -61,15 +74,20 @@ def add_parser(subparsers):
 
 def main(args):
     check_peak_throttle(args.peak_throttle, "--peak-throttle")
-    rollout = Rollout(args.maneuver, args.peak_throttle, parse_overrides(args.set), args.exit_at,
-                      model=args.model, integrator=args.integrator)
+    maneuver = args.maneuver
+    if maneuver.endswith((".toml", ".csv")):
+        maneuver = load_plan(maneuver)
+    terrain = parse_terrain(args.terrain) if args.terrain is not None else None
+    rollout = Rollout(maneuver, args.peak_throttle, parse_overrides(args.set), args.exit_at,
+                      model=args.model, integrator=args.integrator, terrain=terrain)
     if args.trajectory:
         target = trajectory_target(args.trajectory)
         frame = trajectory(rollout, args.dt, args.every, args.overturn_roll_deg)
         summary = frame.attrs["summary"]
         record = provenance("sweeper simulate", {
             "maneuver": args.maneuver, "peak_throttle": args.peak_throttle, "set": list(args.set),
-            "exit_at": args.exit_at, "every": args.every}, model=args.model,
+            "exit_at": args.exit_at, "every": args.every,
+            "terrain": (terrain or FLAT).to_dict()}, model=args.model,
             integrator=args.integrator, dt_s=args.dt, overturn_roll_deg=args.overturn_roll_deg)
         write_atomically(target, lambda path: write_parquet(frame, path, record))
     else:

@@ -11,6 +11,7 @@ from kernels.layout import EXIT_MODES
 from kernels.models import DEFAULT_MODEL, variant
 
 from .maneuvers import resolve_plan
+from .terrain import resolve_terrain
 from .vehicle import vehicle_parameters
 
 
@@ -25,7 +26,9 @@ class Rollout:
     at that event. ``model`` names a
     registered model variant (``kernels.models.VARIANTS``) and ``integrator`` a
     registered integrator (``kernels.integrators.INTEGRATORS``); None takes the
-    variant's default (`thesis`: the listing's explicit Euler).
+    variant's default (`thesis`: the listing's explicit Euler). ``terrain`` is the
+    ground (a ``sweeper.model.terrain.Terrain``, a table or a ``--terrain`` string; None:
+    flat); it sets the variant's terrain parameters, and ``overrides`` of those win.
     """
 
     maneuver: object = "jturn"
@@ -34,6 +37,7 @@ class Rollout:
     exit_at: str = "never"
     model: str = DEFAULT_MODEL
     integrator: str | None = None
+    terrain: object = None
 
     @property
     def method(self):
@@ -78,6 +82,12 @@ class PackedBatch:
     exit_mode: np.ndarray
     model: str = DEFAULT_MODEL
     integrator: str = "euler"
+    heightfield: object = None
+    """The batch's heightfield (``sweeper.model.terrain.Heightfield``), or None."""
+
+    def terrain_grid(self):
+        """The heightfield as the kernel takes it, or None."""
+        return None if self.heightfield is None else self.heightfield.grid()
 
     def kernel_args(self):
         return (self.params, self.plan_times_s, self.plan_left, self.plan_right, self.plan_rows,
@@ -97,6 +107,11 @@ def pack(rollouts, dt_s):
         raise ValueError(f"one batch runs one model variant and integrator, got {sorted(models)}; "
                          f"simulate() runs mixed rollouts in groups")
     model, method = models.pop()
+    fields = {heightfield_of(r) for r in rollouts}
+    if len(fields) > 1:
+        raise ValueError("one batch drives on one heightfield at most; simulate() runs rollouts on "
+                         "different heightfields in groups")
+    heightfield = fields.pop()
     param_names = variant(model).param_names
     plans = []
     params = np.empty((n, len(param_names)))
@@ -107,7 +122,14 @@ def pack(rollouts, dt_s):
         if not isinstance(rollout.overrides, Mapping):
             raise ValueError(f"overrides must be a dict of parameter name -> value, "
                              f"got {rollout.overrides!r} ({where})")
-        values = vehicle_parameters(rollout.overrides, where, model)
+        try:
+            ground = resolve_terrain(rollout.terrain).parameters(model)
+        except ValueError as error:
+            raise ValueError(f"{error} ({where})") from None
+        values = vehicle_parameters({**ground, **rollout.overrides}, where, model)
+        if values.get("terrain_heightfield", 0.0) != 0.0 and heightfield is None:
+            raise ValueError(f"parameter 'terrain_heightfield' is on but the rollout's terrain has no "
+                             f"heightfield: give terrain=Terrain('heightfield', heightfield=...) ({where})")
         params[i] = [values[name] for name in param_names]
         plans.append(resolve_plan(rollout.maneuver, dt_s, where))
         try:
@@ -121,7 +143,12 @@ def pack(rollouts, dt_s):
         exit_mode[i] = EXIT_MODES.index(rollout.exit_at)
     plan_times, plan_left, plan_right, plan_rows = plan_arrays(plans)
     return PackedBatch(params, plan_times, plan_left, plan_right, plan_rows, peak, exit_mode,
-                       model, method)
+                       model, method, heightfield)
+
+
+def heightfield_of(rollout):
+    """The rollout's heightfield, or None (its terrain is not a heightfield)."""
+    return resolve_terrain(rollout.terrain).heightfield
 
 
 def plan_arrays(plans):

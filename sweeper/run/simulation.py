@@ -9,7 +9,7 @@ import pandas as pd
 from kernels import driver, layout
 from kernels.models import variant
 
-from ..model.rollout import Rollout, check_run_settings, pack
+from ..model.rollout import Rollout, check_run_settings, heightfield_of, pack
 from ..model.thesis_vehicle import THESIS_DT_S
 
 DEFAULT_OVERTURN_ROLL_DEG = 90.0
@@ -57,7 +57,8 @@ def run_packed(packed, dt_s=THESIS_DT_S, overturn_roll_deg=DEFAULT_OVERTURN_ROLL
     check_run_settings(dt_s, overturn_roll_deg)
     with numba_threads(n_threads):
         out, traj, traj_rows = driver.run(packed.model, packed.integrator, *packed.kernel_args(),
-                                          dt_s, overturn_roll_deg, record_every, max_records)
+                                          dt_s, overturn_roll_deg, record_every, max_records,
+                                          terrain_grid=packed.terrain_grid())
     return (out, traj, traj_rows) if record_every > 0 else out
 
 
@@ -80,7 +81,8 @@ def summary_frame(raw, packed, dt_s):
         "status": pd.array(status, dtype="str"),
         "simulated_time_s": col["steps_taken"] * dt_s,
         "first_liftoff_tire": pd.array(first_tire, dtype="str"),
-        "commanded_axle_speed_rpm": packed.peak * n_max_rpm,
+        # a torque-driven run commands no speed: its axle speed is max_*_wheel_speed_rpm
+        "commanded_axle_speed_rpm": np.where(_torque_driven(packed, entry), np.nan, packed.peak * n_max_rpm),
         "rest_position": pd.array(rest_position, dtype="str"),
     }
     if "final_q0" in col:  # the quaternion variant: z-y-x angles of its final attitude
@@ -90,6 +92,14 @@ def summary_frame(raw, packed, dt_s):
         if name not in frame:
             frame[name] = col[name]
     return pd.DataFrame({name: frame[name] for name in SUMMARY_COLUMNS})
+
+
+def _torque_driven(packed, entry):
+    """Per rollout: whether its plan is motor torque (the `drive` parameter, where the
+    variant has one) rather than throttle."""
+    if "drive" not in entry.param_names:
+        return np.zeros(len(packed), dtype=bool)
+    return packed.params[:, entry.param_names.index("drive")] == 1.0
 
 
 def _final_euler_angles(q0, q1, q2, q3):
@@ -127,10 +137,10 @@ def _number(rollout, name):
 
 
 def _groups(rollouts):
-    """Positions of the rollouts, grouped by (model, integrator) in first-seen order."""
+    """Positions of the rollouts, grouped by (model, integrator, heightfield) in first-seen order."""
     groups = {}
     for i, rollout in enumerate(rollouts):
-        groups.setdefault((rollout.model, rollout.method), []).append(i)
+        groups.setdefault((rollout.model, rollout.method, heightfield_of(rollout)), []).append(i)
     return list(groups.values())
 
 

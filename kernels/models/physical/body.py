@@ -8,7 +8,8 @@ compiles the copies (Numba cannot inline closures, so the copies are functions w
 their own globals rather than closures).
 A block's derivative is lane loops like the listing's: the kinematics, the six tires
 (one loop per tire), the hull (only in blocks where some corner may touch the
-ground), then the sums, the motors and the accelerations.
+ground), the planks (only in blocks where some vehicle is within reach of one), then
+the sums, the motors and the accelerations.
 """
 
 import math
@@ -22,11 +23,13 @@ from ...throttle import throttle_at
 from ...trig import sin_cos
 from ..thesis.motor import motor_torque
 from .attitude import euler_matrix, euler_rates, quaternion_matrix, quaternion_rates, reported_roll_pitch
-from .hull import hull_forces, lowest_corner_height
+from .hull import HEIGHTFIELD_SURFACE, hull_forces, lowest_corner_height
 from .layout import (
     ATTITUDE,
     ATTITUDE_RATE,
     DERIVED,
+    GRID_START,
+    HEIGHTFIELD,
     HUB_FROM_G,
     HULL,
     SIDE,
@@ -39,7 +42,8 @@ from .layout import (
     P,
     state_rows,
 )
-from .tire import side_shape, stop_arm, tire_contact
+from .terrain import plank_near, tilt_plane
+from .tire import heightfield_tire_contact, plank_tire_contact, side_shape, stop_arm, tire_contact
 
 _TINY = 1e-300
 
@@ -137,7 +141,7 @@ def kinematics(W, l):
     wgx = a11 * wx + a12 * wy + a13 * wz
     wgy = a21 * wx + a22 * wy + a23 * wz
     wgz = a31 * wx + a32 * wy + a33 * wz
-    dx, dz = W[DERIVED.down_x * LANES + l], W[DERIVED.down_z * LANES + l]
+    dx, dy, dz = W[DERIVED.down_x * LANES + l], W[DERIVED.down_y * LANES + l], W[DERIVED.down_z * LANES + l]
     radius = W[P.tire_radius_in * LANES + l]
     half_width = W[DERIVED.tire_half_width_in * LANES + l]
     torus = W[DERIVED.torus * LANES + l] != 0.0
@@ -153,7 +157,7 @@ def kinematics(W, l):
         swx = wgx + thd * ux
         swy = wgy + thd * uy
         swz = wgz + thd * uz
-        ox, oy, oz, extent = side_shape(ux, uy, uz, dx, dz, radius, half_width, torus, disc)
+        ox, oy, oz, extent = side_shape(ux, uy, uz, dx, dy, dz, radius, half_width, torus, disc)
         row = SIDE_ROWS + SIDE_STRIDE * side
         W[(row + SIDE.axle_x) * LANES + l] = ux
         W[(row + SIDE.axle_y) * LANES + l] = uy
@@ -169,16 +173,17 @@ def kinematics(W, l):
         W[(row + SIDE.extent_in) * LANES + l] = extent
         ground_normal = W[DERIVED.ground_normal * LANES + l] != 0.0
         nx = W[DERIVED.normal_x * LANES + l] if ground_normal else 0.0
+        ny = W[DERIVED.normal_y * LANES + l] if ground_normal else 0.0
         nz = W[DERIVED.normal_z * LANES + l] if ground_normal else -1.0  # the listing's, above ground
-        mx, my, mz, m_axle = stop_arm(ox, oy, oz, ux, uy, uz, nx, nz, W[DERIVED.rim_fraction * LANES + l])
+        mx, my, mz, m_axle = stop_arm(ox, oy, oz, ux, uy, uz, nx, ny, nz, W[DERIVED.rim_fraction * LANES + l])
         W[(row + SIDE.stop_arm_x) * LANES + l] = mx
         W[(row + SIDE.stop_arm_y) * LANES + l] = my
         W[(row + SIDE.stop_arm_z) * LANES + l] = mz
         W[(row + SIDE.stop_axle_arm) * LANES + l] = m_axle
 
 @_kernel(inline="always", **FAST)
-def tire_on_chassis(W, l, tire):
-    """Force of one tire, its moment about G and its axle torque, into the tire's rows."""
+def hub_motion(W, l, tire):
+    """The hub of one tire from G (in, global), its position and velocity (in, in/s, global)."""
     a11, a12, a13 = W[ATTITUDE.a11 * LANES + l], W[ATTITUDE.a12 * LANES + l], W[ATTITUDE.a13 * LANES + l]
     a21, a22, a23 = W[ATTITUDE.a21 * LANES + l], W[ATTITUDE.a22 * LANES + l], W[ATTITUDE.a23 * LANES + l]
     a31, a32, a33 = W[ATTITUDE.a31 * LANES + l], W[ATTITUDE.a32 * LANES + l], W[ATTITUDE.a33 * LANES + l]
@@ -190,7 +195,6 @@ def tire_on_chassis(W, l, tire):
                      W[ATTITUDE_RATE.d33 * LANES + l])
     hub = HUB_FROM_G + 3 * tire
     sx, sy, sz = W[hub * LANES + l], W[(hub + 1) * LANES + l], W[(hub + 2) * LANES + l]
-    # the hub from G, global, and its velocity
     gx_, gy_, gz_ = a11 * sx + a12 * sy + a13 * sz, a21 * sx + a22 * sy + a23 * sz, a31 * sx + a32 * sy + a33 * sz
     hx = W[Y.x_in * LANES + l] + gx_
     hy = W[Y.y_in * LANES + l] + gy_
@@ -198,6 +202,13 @@ def tire_on_chassis(W, l, tire):
     vx = W[XD * LANES + l] + (d11 * sx + d12 * sy + d13 * sz)
     vy = W[(XD + 1) * LANES + l] + (d21 * sx + d22 * sy + d23 * sz)
     vz = W[(XD + 2) * LANES + l] + (d31 * sx + d32 * sy + d33 * sz)
+    return gx_, gy_, gz_, hx, hy, hz, vx, vy, vz
+
+
+@_kernel(inline="always", **FAST)
+def tire_on_chassis(W, l, tire):
+    """Force of one tire, its moment about G and its axle torque, into the tire's rows."""
+    gx_, gy_, gz_, hx, hy, hz, vx, vy, vz = hub_motion(W, l, tire)
     row = SIDE_ROWS + SIDE_STRIDE * (tire // 3)
     ux = W[(row + SIDE.axle_x) * LANES + l]
     uy = W[(row + SIDE.axle_y) * LANES + l]
@@ -225,6 +236,33 @@ def tire_on_chassis(W, l, tire):
 
 
 @_kernel(inline="always", **FAST)
+def surface_on_tire(W, l, tire, surface):
+    """Add the force of plank ``surface`` (>= 0) or of the heightfield
+    (``HEIGHTFIELD_SURFACE``) on one tire, its moment about G and its axle torque to the
+    tire's rows (after ``tire_on_chassis``)."""
+    gx_, gy_, gz_, hx, hy, hz, vx, vy, vz = hub_motion(W, l, tire)
+    row = SIDE_ROWS + SIDE_STRIDE * (tire // 3)
+    if surface == HEIGHTFIELD_SURFACE:
+        fx, fy, fz, mx, my, mz, f_nor, in_contact = heightfield_tire_contact(W, l, row, hx, hy, hz, vx, vy, vz)
+    else:
+        fx, fy, fz, mx, my, mz, f_nor, in_contact = plank_tire_contact(W, l, row, surface, hx, hy, hz,
+                                                                       vx, vy, vz)
+    out = TIRE_ROWS + TIRE_STRIDE * tire
+    W[(out + TIRE_OUTPUT.fx_lbf) * LANES + l] += fx
+    W[(out + TIRE_OUTPUT.fy_lbf) * LANES + l] += fy
+    W[(out + TIRE_OUTPUT.fz_lbf) * LANES + l] += fz
+    W[(out + TIRE_OUTPUT.mx_g_in_lbf) * LANES + l] += (gy_ * fz - gz_ * fy) + mx
+    W[(out + TIRE_OUTPUT.my_g_in_lbf) * LANES + l] += (gz_ * fx - gx_ * fz) + my
+    W[(out + TIRE_OUTPUT.mz_g_in_lbf) * LANES + l] += (gx_ * fy - gy_ * fx) + mz
+    W[(out + TIRE_OUTPUT.axle_torque_in_lbf) * LANES + l] += (
+        W[(row + SIDE.axle_x) * LANES + l] * mx + W[(row + SIDE.axle_y) * LANES + l] * my
+        + W[(row + SIDE.axle_z) * LANES + l] * mz)
+    W[(OUTPUT.normal_force_LF_lbf + tire) * LANES + l] += f_nor
+    touching = in_contact | (W[(OUTPUT.contact_LF + tire) * LANES + l] != 0.0)
+    W[(OUTPUT.contact_LF + tire) * LANES + l] = 1.0 if touching else 0.0
+
+
+@_kernel(inline="always", **FAST)
 def tire_sum(W, l, k, first, last):
     total = W[(TIRE_ROWS + TIRE_STRIDE * first + k) * LANES + l]
     for tire in range(first + 1, last + 1):
@@ -248,8 +286,9 @@ def assemble(W, l):
     tc_l, tc_r = throttle_at(W, l, W[CONTROL.stage_t_s * LANES + l])
     inv_w_max = W[DERIVED.inv_w_max * LANES + l]
     t_max = W[P.motor_stall_torque_in_lbf * LANES + l]
-    torque_l = motor_torque(t_max, tc_l, thd_l, inv_w_max)
-    torque_r = motor_torque(t_max, tc_r, thd_r, inv_w_max)
+    torque_drive = W[DERIVED.torque_drive * LANES + l] != 0.0
+    torque_l = tc_l if torque_drive else motor_torque(t_max, tc_l, thd_l, inv_w_max)
+    torque_r = tc_r if torque_drive else motor_torque(t_max, tc_r, thd_r, inv_w_max)
     net_l = tau_l + torque_l
     net_r = tau_r + torque_r
 
@@ -351,6 +390,7 @@ def report(W, l):
 def derivative_block(W):
     """State derivative of every lane of a block at its stage time (row CONTROL.stage_t_s,
     s), into the rate rows, and the OUTPUT rows the event rules read."""
+    tilt_plane(W)
     euler_trig(W)
     for l in range(LANES):
         kinematics(W, l)
@@ -359,16 +399,52 @@ def derivative_block(W):
             tire_on_chassis(W, l, tire)
     touching = False
     for l in range(LANES):
-        height = lowest_corner_height(W, l, W[Y.x_in * LANES + l], W[Y.z_in * LANES + l],
-                                      W[DERIVED.normal_x * LANES + l], W[DERIVED.normal_z * LANES + l])
+        height = lowest_corner_height(W, l, W[Y.x_in * LANES + l], W[Y.y_in * LANES + l],
+                                      W[Y.z_in * LANES + l], W[DERIVED.normal_x * LANES + l],
+                                      W[DERIVED.normal_y * LANES + l], W[DERIVED.normal_z * LANES + l])
         touching |= (W[DERIVED.hull_contact * LANES + l] != 0.0) & (height < 0.0)
         for row in HULL:
             W[row * LANES + l] = 0.0
     if touching:  # the hull's forces only in blocks where some lane's hull meets the ground
         for l in range(LANES):
-            hull_forces(W, l, W[Y.x_in * LANES + l], W[Y.y_in * LANES + l], W[Y.z_in * LANES + l],
-                        W[XD * LANES + l], W[(XD + 1) * LANES + l], W[(XD + 2) * LANES + l],
-                        W[DERIVED.normal_x * LANES + l], W[DERIVED.normal_z * LANES + l])
+            hull_forces(W, l, -1, W[Y.x_in * LANES + l], W[Y.y_in * LANES + l], W[Y.z_in * LANES + l],
+                        W[XD * LANES + l], W[(XD + 1) * LANES + l], W[(XD + 2) * LANES + l])
+    # the heightfield: only in blocks where some lane drives on it
+    heightfield = False
+    for l in range(LANES):
+        heightfield |= W[DERIVED.heightfield * LANES + l] != 0.0
+    if heightfield:
+        for tire in range(6):
+            for l in range(LANES):
+                surface_on_tire(W, l, tire, HEIGHTFIELD_SURFACE)
+        hull_near = False
+        top = W[GRID_START + HEIGHTFIELD.max_height_in]
+        for l in range(LANES):
+            height = lowest_corner_height(W, l, W[Y.x_in * LANES + l], W[Y.y_in * LANES + l],
+                                          W[Y.z_in * LANES + l], 0.0, 0.0, -1.0)
+            hull_near |= (W[DERIVED.hull_contact * LANES + l] != 0.0) & (height < top)
+        if hull_near:
+            for l in range(LANES):
+                hull_forces(W, l, HEIGHTFIELD_SURFACE, W[Y.x_in * LANES + l], W[Y.y_in * LANES + l],
+                            W[Y.z_in * LANES + l], W[XD * LANES + l], W[(XD + 1) * LANES + l],
+                            W[(XD + 2) * LANES + l])
+    # planks: only in blocks where some lane's vehicle is within reach of one
+    n_planks = 0.0
+    for l in range(LANES):
+        n = W[DERIVED.n_planks * LANES + l]
+        n_planks = n if n > n_planks else n_planks
+    for plank in range(int(n_planks)):
+        near = False
+        for l in range(LANES):
+            near |= plank_near(W, l, plank, W[Y.x_in * LANES + l], W[Y.y_in * LANES + l],
+                               W[Y.z_in * LANES + l])
+        if near:
+            for tire in range(6):
+                for l in range(LANES):
+                    surface_on_tire(W, l, tire, plank)
+            for l in range(LANES):
+                hull_forces(W, l, plank, W[Y.x_in * LANES + l], W[Y.y_in * LANES + l], W[Y.z_in * LANES + l],
+                            W[XD * LANES + l], W[(XD + 1) * LANES + l], W[(XD + 2) * LANES + l])
     for l in range(LANES):
         assemble(W, l)
     # the reports only at a step's start (every lane of a block is at the same stage):

@@ -7,8 +7,8 @@ field of a named tuple generated from its name; see ``kernels.layout``.
 
 from collections import namedtuple
 
-from ...layout import COMMON_ROWS, RATE, STATE, TIRES, RowAllocator
-from .parameters import PARAM_NAMES
+from ...layout import COMMON_ROWS, LANES, RATE, STATE, TIRES, RowAllocator
+from .parameters import N_PLANKS, PARAM_NAMES
 
 POSITION_NAMES = {
     "quaternion": ("x_in", "y_in", "z_in", "q0", "q1", "q2", "q3", "thL_rad", "thR_rad"),
@@ -47,8 +47,16 @@ DERIVED = _rows.group("PhysicalDerived", (
     "gc_over_jl", "gc_over_jr",                   # g_c / triplet inertias
     "inv_w_max",                                  # 1 / motor no-load speed, s/rad
     "tan_slope",                                  # the listing's vertical-normal ground
-    "normal_x", "normal_z",                       # the ground's upward unit normal (y part 0)
-    "down_x", "down_z",                           # the tire's "down": (0, 0, 1) or -normal
+    "normal_x", "normal_y", "normal_z",           # the ground plane's upward unit normal
+    "down_x", "down_y", "down_z",                 # the tire's "down": (0, 0, 1) or -normal
+    "tan_grade", "cross_slope_rad", "tilt_rate_rad_per_s", "tilting",  # the plane, tilting if 1
+    "n_planks",                                   # planks on the plane (their rows: PLANK)
+    "plank_top_in",                               # the highest plank's height above the plane
+    "reach_in",                                   # farthest hull corner or tire point from G
+    "tire_mu", "hull_mu",                         # friction coefficients times the terrain's scale
+    "torque_drive",                               # 1: the plan is motor torque (in*lbf)
+    "tread_rolling",                              # option_rolling_direction = tread
+    "heightfield",                                # 1: the ground is the batch's heightfield
     "inv_mass",
     "inv_vsat_trac", "inv_vsat_lat", "inv_vsat_rr",
     "spin_threshold_sq",
@@ -57,6 +65,15 @@ DERIVED = _rows.group("PhysicalDerived", (
     "ground_normal", "unilateral", "rim_stop", "gyroscopic", "hull_contact",  # options, 0/1
     "torus", "disc",                              # option_tire_shape (neither: the sphere)
 ))
+
+PLANK = namedtuple("PlankRows", (
+    "across_x", "across_y", "across_z",  # m: unit vector across the plank, in the plane
+    "centre_in",                         # m . (a point of its centre line)
+    "half_width_in", "height_in", "edge_radius_in",
+))(*range(7))
+"""Offsets within one plank's rows; plank i's rows start at ``PLANK_ROWS + PLANK_STRIDE * i``."""
+PLANK_STRIDE = len(PLANK)
+PLANK_ROWS = _rows.span(N_PLANKS * PLANK_STRIDE)
 
 HUB_FROM_G = _rows.span(3 * len(TIRES))
 """Hub of tire t from G, body axes (in): rows HUB_FROM_G + 3 t + (0, 1, 2)."""
@@ -97,3 +114,10 @@ HULL = _rows.group("Hull", (
 """Sum of the hull corners' forces and moments about G, global."""
 
 N_ROWS = _rows.next_row
+
+GRID_START = N_ROWS * LANES
+"""Where a batch's heightfield starts in a block's work array, after the lane rows: the
+header ``HEIGHTFIELD`` then the heights (in, up), row by row along y, each row along x."""
+HEIGHTFIELD = namedtuple("HeightfieldHeader", (
+    "n_x", "n_y", "x0_in", "y0_in", "spacing_in", "inv_spacing_per_in", "max_height_in",
+))(*range(7))

@@ -32,6 +32,10 @@ OPTIONS = (
     Parameter("option_gyroscopic", "choice", 1.0,
               "on: w x H for the chassis with the wheels' spin momentum, and the wheels' "
               "reaction to the chassis's angular acceleration", "choice", ("off", "on")),
+    Parameter("option_rolling_direction", "choice", 1.0,
+              "listing: -(w x rho) of the wheels' whole angular velocity, chassis rates included "
+              "(a still vehicle that rolls or yaws rolls its tires sideways); tread: along the "
+              "tread, u x n, at the tread's speed", "choice", ("listing", "tread")),
     Parameter("option_hull_contact", "choice", 1.0,
               "on: the hull box's corners meet the ground (penalty spring-damper, Coulomb friction)",
               "choice", ("off", "on")),
@@ -84,12 +88,58 @@ EXTRA = (
 )
 """What the options need, and the initial conditions (level, at rest by default)."""
 
+N_PLANKS = 4
+"""Planks a terrain can carry (``terrain_plank1_*`` ... ``terrain_plank4_*``)."""
+
+TERRAIN = (
+    Parameter("terrain_cross_slope_deg", "deg", 0.0,
+              "the plane rises toward +y (the vehicle's right at heading 0) at this angle: its height "
+              "is x tan(ground_slope_deg) + y tan(terrain_cross_slope_deg) (ground_slope_deg is its "
+              "grade, the listing's ramp)", "slope"),
+    Parameter("terrain_tilt_rate_deg_per_s", "deg/s", 0.0,
+              "a tilt table: the cross-slope grows at this rate from terrain_cross_slope_deg (the "
+              "plane turns about the x axis, and the tires and hull feel its motion; no grade)"),
+    Parameter("terrain_heightfield", "choice", 0.0,
+              "on: the ground is the batch's heightfield (a grid of heights, bilinear; given as a "
+              "terrain of kind heightfield, see sweeper.model.terrain) instead of the plane",
+              "choice", ("off", "on")),
+    Parameter("terrain_friction_scale", "1", 1.0,
+              "the terrain's friction relative to the pavement the thesis's coefficients are for: "
+              "multiplies tire_adhesion_coeff and hull_friction_coeff", "non_negative"),
+    *(parameter for i in range(1, N_PLANKS + 1) for parameter in (
+        Parameter(f"terrain_plank{i}_height_in", "in", 0.0,
+                  f"plank {i}: height above the plane (0: no plank {i})", "non_negative"),
+        Parameter(f"terrain_plank{i}_width_in", "in", 6.0,
+                  f"plank {i}: width across it, along the plane", "positive"),
+        Parameter(f"terrain_plank{i}_edge_radius_in", "in", 0.25,
+                  f"plank {i}: radius of its two top edges (0: square; at most its height and "
+                  f"half its width)", "non_negative"),
+        Parameter(f"terrain_plank{i}_x_in", "in", 0.0,
+                  f"plank {i}: where its centre line crosses the x axis (the path at heading 0)"),
+        Parameter(f"terrain_plank{i}_angle_deg", "deg", 0.0,
+                  f"plank {i}: angle of its centre line to the crosswise (y) direction, toward +x "
+                  f"at +y (0: straight across the path)", "slope"),
+    )),
+)
+"""The terrain the vehicle drives on: a plane (grade, cross-slope, tilting) with planks on it.
+``sweeper.model.terrain`` builds these from a terrain description."""
+TERRAIN_NAMES = tuple(p.name for p in TERRAIN) + ("ground_slope_deg",)
+
+DRIVE = (
+    Parameter("drive", "choice", 0.0,
+              "throttle: the plan is the motors' throttle (the listing's motor law); torque: the "
+              "plan is each side's motor torque in in*lbf (the thesis's Adams runs), times the "
+              "rollout's peak", "choice", ("throttle", "torque")),
+)
+
 _GRAVITY = _THESIS["gravity_ips2"]
 PARAMETERS = (
     *(Parameter(p.name, p.unit, p.default, p.source, "non_negative") if p is _GRAVITY else p
       for p in THESIS_PARAMETERS),
     *OPTIONS,
     *EXTRA,
+    *TERRAIN,
+    *DRIVE,
 )
 """Every parameter of the `physical` variants: the thesis's (gravity may be 0, for a
 free body), the options, then the rest."""
@@ -126,8 +176,51 @@ def check_parameters(params, where=""):
                 f"the hull must enclose G: cg_{axis}_in = {g:g} in is not between {low} = "
                 f"{params[low]:g} and {high} = {params[high]:g} in (body axes from D, z down); "
                 f"move the hull's side or G{suffix}")
+    _check_terrain(params, suffix)
     sink_in = params["chassis_mass_lbm"] / (6 * params["tire_stiffness_lbf_per_in"])
     if not sink_in < radius:
         raise ValueError(
             f"static tire sink chassis_mass_lbm / (6 tire_stiffness_lbf_per_in) = {sink_in:g} in "
             f"must be below tire_radius_in = {radius:g} in{suffix}")
+
+
+def plank_names(i):
+    """Parameter names of plank i (1-based)."""
+    return tuple(f"terrain_plank{i}_{field}" for field in ("height_in", "width_in", "edge_radius_in",
+                                                            "x_in", "angle_deg"))
+
+
+def _check_terrain(params, suffix):
+    planks = [i for i in range(1, N_PLANKS + 1) if params[f"terrain_plank{i}_height_in"] > 0]
+    for i in planks:
+        height, width, radius = (params[f"terrain_plank{i}_{f}"] for f in ("height_in", "width_in",
+                                                                          "edge_radius_in"))
+        if not radius <= min(height, 0.5 * width):
+            raise ValueError(f"parameter 'terrain_plank{i}_edge_radius_in' = {radius:g} in must be at "
+                             f"most the plank's height ({height:g} in) and half its width "
+                             f"({0.5 * width:g} in){suffix}")
+    listing_ground = params["option_tire_normal"] == 0.0
+    tilting = params["terrain_tilt_rate_deg_per_s"] != 0.0
+    if listing_ground and (planks or tilting or params["terrain_cross_slope_deg"] != 0.0):
+        what = (f"terrain_plank{planks[0]}_height_in" if planks else
+                "terrain_tilt_rate_deg_per_s" if tilting else "terrain_cross_slope_deg")
+        raise ValueError(f"parameter {what!r}: option_tire_normal = listing has the listing's ground "
+                         f"only (flat, or its ramp ground_slope_deg); use option_tire_normal = ground"
+                         f"{suffix}")
+    if params["terrain_heightfield"] != 0.0:
+        for name in ("ground_slope_deg", "terrain_cross_slope_deg", "terrain_tilt_rate_deg_per_s"):
+            if params[name] != 0.0:
+                raise ValueError(f"parameter {name!r}: a heightfield is the whole ground (no plane, tilt "
+                                 f"or planks under it){suffix}")
+        if planks:
+            raise ValueError(f"parameter 'terrain_plank{planks[0]}_height_in': a heightfield is the whole "
+                             f"ground (no plane, tilt or planks under it){suffix}")
+        if listing_ground:
+            raise ValueError(f"parameter 'terrain_heightfield': option_tire_normal = listing has the "
+                             f"listing's ground only; use option_tire_normal = ground{suffix}")
+    if tilting and params["ground_slope_deg"] != 0.0:
+        raise ValueError(f"parameter 'terrain_tilt_rate_deg_per_s': a tilt table turns about the x "
+                         f"axis and has no grade (ground_slope_deg = {params['ground_slope_deg']:g}){suffix}")
+    if tilting and planks:
+        raise ValueError(f"parameter 'terrain_tilt_rate_deg_per_s': a tilting plane carries no planks "
+                         f"(terrain_plank{planks[0]}_height_in > 0){suffix}")

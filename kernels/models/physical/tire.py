@@ -12,32 +12,33 @@ from ...flags import FAST
 from ...layout import LANES
 from ..thesis.tire import friction_forces
 from .layout import DERIVED, SIDE, P
+from .terrain import heightfield_distance, plank_distance
 
 _TINY_SQ = 1e-24
 """|v|^2 below which a direction is taken as undefined (in^2/s^2 or in^2)."""
 
 
 @njit(inline="always", **FAST)
-def side_shape(ux, uy, uz, dx, dz, radius, half_width, torus, disc):
+def side_shape(ux, uy, uz, dx, dy, dz, radius, half_width, torus, disc):
     """The undeformed lowest point of a side's tires from their hubs, o (in, global), and
     the tire's extent below the hub E = o . d (in), for the unit axle (ux, uy, uz) and the
-    unit "down" d = (dx, 0, dz). Sphere unless torus or disc is 1."""
-    c = ux * dx + uz * dz
+    unit "down" (dx, dy, dz). Sphere unless torus or disc is 1."""
+    c = ux * dx + uy * dy + uz * dz
     s_sq = 1.0 - c * c
     s = math.sqrt(s_sq if s_sq > 0.0 else 0.0)
     inv_s = 1.0 / s if s > 1e-12 else 0.0
     ex = (dx - c * ux) * inv_s  # the wheel plane's down direction
-    ey = (0.0 - c * uy) * inv_s
+    ey = (dy - c * uy) * inv_s
     ez = (dz - c * uz) * inv_s
     ring = radius - half_width
     sigma = (1.0 if c > 0.0 else 0.0) - (1.0 if c < 0.0 else 0.0)  # a level disc: its tread's centre
     # sphere R d; torus (R - r) e + r d; disc R e + r sigma u
     ox = radius * dx
-    oy = 0.0
+    oy = radius * dy
     oz = radius * dz
     extent = radius
     ox = ring * ex + half_width * dx if torus else ox
-    oy = ring * ey if torus else oy
+    oy = ring * ey + half_width * dy if torus else oy
     oz = ring * ez + half_width * dz if torus else oz
     extent = ring * s + half_width if torus else extent
     ox = radius * ex + half_width * sigma * ux if disc else ox
@@ -48,32 +49,30 @@ def side_shape(ux, uy, uz, dx, dz, radius, half_width, torus, disc):
 
 
 @njit(inline="always", **FAST)
-def stop_arm(ox, oy, oz, ux, uy, uz, nx, nz, rim_fraction):
-    """Moment (in) of a unit rim-stop force along the normal (nx, 0, nz), and its part along
-    the axle u: the rim's contact point is C - rim_fraction o_t (o_t: o along the
-    ground), so the force f_stop n there is f_stop n at C plus f_stop (-rim_fraction o_t x n)."""
-    along_o = ox * nx + oz * nz
+def stop_arm(ox, oy, oz, ux, uy, uz, nx, ny, nz, rim_fraction):
+    """Moment (in) of a unit rim-stop force along the normal n, and its part along the
+    axle u: the rim's contact point is C - rim_fraction o_t (o_t: o along the ground),
+    so the force f_stop n there is f_stop n at C plus f_stop (-rim_fraction o_t x n)."""
+    along_o = ox * nx + oy * ny + oz * nz
     sx = -rim_fraction * (ox - along_o * nx)
-    sy = -rim_fraction * oy
+    sy = -rim_fraction * (oy - along_o * ny)
     sz = -rim_fraction * (oz - along_o * nz)
-    mx = sy * nz
+    mx = sy * nz - sz * ny
     my = sz * nx - sx * nz
-    mz = -sy * nx
+    mz = sx * ny - sy * nx
     return mx, my, mz, ux * mx + uy * my + uz * mz
 
 
 @njit(inline="always", **FAST)
-def tire_contact(W, l, side_row, hx, hy, hz, vx, vy, vz):
-    """Force of the ground on one tire and its lever from the hub, global frame (z down).
+def contact_force(W, l, side_row, vx, vy, vz, nx, ny, nz, deflection, rx, ry, rz, extent):
+    """The listing's tire law at one contact: normal force along the unit normal n (lbf,
+    its damper on the hub's velocity v along n, in/s), the rim stop, and the listing's
+    friction in the plane normal to n, for a tire of the side starting at ``side_row``
+    deflected by ``deflection`` (in) with its contact point at rho = (rx, ry, rz) from
+    the hub (in, global) and extent ``extent`` (in) below the hub along -n.
 
-    Parameters: lane l of the work array, the first row of the tire's side (its axle,
-    wheel angular velocity and shape, ``layout.SIDE``), the hub position H (in) and
-    velocity (in/s). The tire's parameters and options are the lane's.
-
-    Returns the force at the contact point C, fx, fy, fz (lbf), its lever rho = C - H
-    (in), the rim stop's part of the normal force (lbf, signed for ``stop_arm``'s normal
-    above the ground: it acts at the rim's contact point, not at C), the reported load
-    (lbf) and whether the tire touches the ground.
+    Returns the force (lbf, global), the rim stop's part of the normal force (lbf; it
+    acts at the rim's contact point), the normal force (lbf) and whether it touches.
     """
     wx = W[(side_row + SIDE.wheel_wx) * LANES + l]
     wy = W[(side_row + SIDE.wheel_wy) * LANES + l]
@@ -82,14 +81,6 @@ def tire_contact(W, l, side_row, hx, hy, hz, vx, vy, vz):
     ux = W[(side_row + SIDE.axle_x) * LANES + l]
     uy = W[(side_row + SIDE.axle_y) * LANES + l]
     uz = W[(side_row + SIDE.axle_z) * LANES + l]
-    ox = W[(side_row + SIDE.offset_x) * LANES + l]
-    oy = W[(side_row + SIDE.offset_y) * LANES + l]
-    oz = W[(side_row + SIDE.offset_z) * LANES + l]
-    extent = W[(side_row + SIDE.extent_in) * LANES + l]
-    ground_normal = W[DERIVED.ground_normal * LANES + l] != 0.0
-    nx_g = W[DERIVED.normal_x * LANES + l]
-    nz_g = W[DERIVED.normal_z * LANES + l]
-    tan_slope = W[DERIVED.tan_slope * LANES + l]
     stiffness = W[P.tire_stiffness_lbf_per_in * LANES + l]
     damping = W[P.tire_damping_lbf_s_per_in * LANES + l]
     unilateral = W[DERIVED.unilateral * LANES + l] != 0.0
@@ -97,28 +88,14 @@ def tire_contact(W, l, side_row, hx, hy, hz, vx, vy, vz):
     rim_fraction = W[DERIVED.rim_fraction * LANES + l]
     stop_stiffness = W[P.rim_stop_stiffness_lbf_per_in * LANES + l]
     stop_damping = W[P.rim_stop_damping_lbf_s_per_in * LANES + l]
-    mu = W[P.tire_adhesion_coeff * LANES + l]
+    mu = W[DERIVED.tire_mu * LANES + l]
     mu_rr = W[P.tire_rolling_resistance_coeff * LANES + l]
     inv_vsat_trac = W[DERIVED.inv_vsat_trac * LANES + l]
     inv_vsat_lat = W[DERIVED.inv_vsat_lat * LANES + l]
     inv_vsat_rr = W[DERIVED.inv_vsat_rr * LANES + l]
 
-    # the listing's frame: vertical, reversing when the hub is below the ground
-    rho_z_listing = -tan_slope * hx - hz
-    n_z_listing = -1.0 if rho_z_listing > 0.0 else 1.0
-    dist_listing = abs(rho_z_listing)
-    dist_ground = hx * nx_g + hz * nz_g  # the plane passes through the origin
-    nx = nx_g if ground_normal else 0.0
-    nz = nz_g if ground_normal else n_z_listing
-    dist = dist_ground if ground_normal else dist_listing
-    deflection = extent - dist
     in_contact = deflection > 0.0
-    # C = P pushed back onto the plane (o - delta d), or the listing's vertical lever
-    rx = ox + deflection * nx_g if ground_normal else ox
-    ry = oy
-    rz = oz + deflection * nz_g if ground_normal else rho_z_listing
-
-    v_nor = nx * vx + nz * vz
+    v_nor = nx * vx + ny * vy + nz * vz
     f_tire = stiffness * deflection - damping * v_nor
     f_tire = (f_tire if f_tire > 0.0 else 0.0) if unilateral else f_tire
     # the rim: the tire's shape scaled about the hub by 1 - rim_fraction
@@ -131,15 +108,17 @@ def tire_contact(W, l, side_row, hx, hy, hz, vx, vy, vz):
     # leaving it faster than it springs back, so it does not count as touching
     in_contact = in_contact & ((not unilateral) | (f_nor > 0.0))
 
-    # rolling direction: -(w x rho) along the ground (the axle's u x rho when still)
+    # rolling direction, listing: -(w x rho) along the ground (the axle's u x rho when
+    # still), so a chassis turning about any axis rolls its wheels that way
     ax = wx if spinning else ux
     ay = wy if spinning else uy
     az = wz if spinning else uz
     px = ay * rz - az * ry
     py = az * rx - ax * rz
     pz = ax * ry - ay * rx
-    along_n = px * nx + pz * nz
+    along_n = px * nx + py * ny + pz * nz
     px = px - along_n * nx
+    py = py - along_n * ny
     pz = pz - along_n * nz
     p_sq = px * px + py * py + pz * pz
     p_norm = math.sqrt(p_sq)
@@ -148,10 +127,25 @@ def tire_contact(W, l, side_row, hx, hy, hz, vx, vy, vz):
     r_y = -py * inv_p
     r_z = -pz * inv_p
     v_roll = p_norm if spinning else 0.0
+    # tread: the tire rolls only along its tread, t = u x n, at the tread's speed
+    # -(w x rho) . t, the sign choosing +-t (a tire lying on its side, |u x n| ~ 0, keeps
+    # the listing's direction)
+    tx = uy * nz - uz * ny
+    ty = uz * nx - ux * nz
+    tz = ux * ny - uy * nx
+    t_sq = tx * tx + ty * ty + tz * tz
+    inv_t = 1.0 / math.sqrt(t_sq) if t_sq > 1e-12 else 0.0
+    tread_speed = -(px * tx + py * ty + pz * tz) * inv_t  # p is w x rho along the ground when spinning
+    sign_t = -inv_t if tread_speed < 0.0 else inv_t
+    tread = (W[DERIVED.tread_rolling * LANES + l] != 0.0) & (t_sq > 1e-12)
+    r_x = tx * sign_t if tread else r_x
+    r_y = ty * sign_t if tread else r_y
+    r_z = tz * sign_t if tread else r_z
+    v_roll = (abs(tread_speed) if spinning else 0.0) if tread else v_roll
     # lateral = normal x rolling
-    l_x = -nz * r_y
+    l_x = ny * r_z - nz * r_y
     l_y = nz * r_x - nx * r_z
-    l_z = nx * r_y
+    l_z = nx * r_y - ny * r_x
 
     v_rol = r_x * vx + r_y * vy + r_z * vz
     v_lat = l_x * vx + l_y * vy + l_z * vz
@@ -159,13 +153,111 @@ def tire_contact(W, l, side_row, hx, hy, hz, vx, vy, vz):
                                    inv_vsat_lat, inv_vsat_rr)
 
     fx = f_nor * nx + f_rol * r_x + f_lat * l_x
-    fy = f_rol * r_y + f_lat * l_y
+    fy = f_nor * ny + f_rol * r_y + f_lat * l_y
     fz = f_nor * nz + f_rol * r_z + f_lat * l_z
-    load = f_nor if ground_normal else -fz
     fx = fx if in_contact else 0.0
     fy = fy if in_contact else 0.0
     fz = fz if in_contact else 0.0
-    load = load if in_contact else 0.0
-    # stop_arm's moment is for the normal above the ground; the listing's reverses below it
     f_stop = f_stop if in_contact else 0.0
+    f_nor = f_nor if in_contact else 0.0
+    return fx, fy, fz, f_stop, f_nor, in_contact
+
+
+@njit(inline="always", **FAST)
+def tire_contact(W, l, side_row, hx, hy, hz, vx, vy, vz):
+    """Force of the ground plane on one tire and its lever from the hub, global frame (z down).
+
+    Parameters: lane l of the work array, the first row of the tire's side (its axle,
+    wheel angular velocity and shape, ``layout.SIDE``), the hub position H (in) and
+    velocity (in/s). The tire's parameters and options are the lane's.
+
+    Returns the force at the contact point C, fx, fy, fz (lbf), its lever rho = C - H
+    (in), the rim stop's part of the normal force (lbf, signed for ``stop_arm``'s normal
+    above the ground: it acts at the rim's contact point, not at C), the reported load
+    (lbf) and whether the tire touches the ground.
+    """
+    ox = W[(side_row + SIDE.offset_x) * LANES + l]
+    oy = W[(side_row + SIDE.offset_y) * LANES + l]
+    oz = W[(side_row + SIDE.offset_z) * LANES + l]
+    extent = W[(side_row + SIDE.extent_in) * LANES + l]
+    ground_normal = W[DERIVED.ground_normal * LANES + l] != 0.0
+    nx_g = W[DERIVED.normal_x * LANES + l]
+    ny_g = W[DERIVED.normal_y * LANES + l]
+    nz_g = W[DERIVED.normal_z * LANES + l]
+    tan_slope = W[DERIVED.tan_slope * LANES + l]
+
+    # the listing's frame: vertical, reversing when the hub is below the ground (its
+    # ground has no cross-slope: check_parameters)
+    rho_z_listing = -tan_slope * hx - hz
+    n_z_listing = -1.0 if rho_z_listing > 0.0 else 1.0
+    dist_listing = abs(rho_z_listing)
+    dist_ground = hx * nx_g + hy * ny_g + hz * nz_g  # the plane passes through the origin
+    nx = nx_g if ground_normal else 0.0
+    ny = ny_g if ground_normal else 0.0
+    nz = nz_g if ground_normal else n_z_listing
+    dist = dist_ground if ground_normal else dist_listing
+    deflection = extent - dist
+    deflection = -1.0 if W[DERIVED.heightfield * LANES + l] != 0.0 else deflection  # no plane there
+    # C = P pushed back onto the plane (o - delta d), or the listing's vertical lever
+    rx = ox + deflection * nx_g if ground_normal else ox
+    ry = oy + deflection * ny_g if ground_normal else oy
+    rz = oz + deflection * nz_g if ground_normal else rho_z_listing
+    # a tilt table's surface at C moves at w_t (0, C_z, -C_y) (it turns by -w_t about x):
+    # the contact feels the hub's velocity relative to it
+    tilt_rate = W[DERIVED.tilt_rate_rad_per_s * LANES + l]
+    vy = vy - tilt_rate * (hz + rz)
+    vz = vz + tilt_rate * (hy + ry)
+    fx, fy, fz, f_stop, f_nor, in_contact = contact_force(W, l, side_row, vx, vy, vz, nx, ny, nz,
+                                                          deflection, rx, ry, rz, extent)
+    load = f_nor if ground_normal else -fz
+    # stop_arm's moment is for the normal above the ground; the listing's reverses below it
     return fx, fy, fz, rx, ry, rz, (f_stop if ground_normal else -n_z_listing * f_stop), load, in_contact
+
+
+@njit(inline="always", **FAST)
+def surface_tire_contact(W, l, side_row, distance, nx, ny, nz, exists, vx, vy, vz):
+    """Force of a surface on one tire, for the hub's signed distance ``distance`` (in)
+    from it and the surface's outward unit normal n at its point nearest the hub.
+
+    The tire's contact point is its shape's lowest point along -n pushed back by the
+    deflection (exact for the sphere, and for an upright torus or disc meeting an edge
+    along its axle; see docs/physical.md). Returns the force (lbf), its moment about
+    the hub (in*lbf), both global, and the normal force (lbf); zero unless ``exists``.
+    """
+    ux = W[(side_row + SIDE.axle_x) * LANES + l]
+    uy = W[(side_row + SIDE.axle_y) * LANES + l]
+    uz = W[(side_row + SIDE.axle_z) * LANES + l]
+    ox, oy, oz, extent = side_shape(ux, uy, uz, -nx, -ny, -nz, W[P.tire_radius_in * LANES + l],
+                                    W[DERIVED.tire_half_width_in * LANES + l],
+                                    W[DERIVED.torus * LANES + l] != 0.0, W[DERIVED.disc * LANES + l] != 0.0)
+    deflection = extent - distance
+    deflection = deflection if exists else -1.0
+    rx = ox + deflection * nx
+    ry = oy + deflection * ny
+    rz = oz + deflection * nz
+    fx, fy, fz, f_stop, f_nor, in_contact = contact_force(W, l, side_row, vx, vy, vz, nx, ny, nz,
+                                                          deflection, rx, ry, rz, extent)
+    arm_x, arm_y, arm_z, _ = stop_arm(ox, oy, oz, ux, uy, uz, nx, ny, nz, W[DERIVED.rim_fraction * LANES + l])
+    mx = (ry * fz - rz * fy) + f_stop * arm_x
+    my = (rz * fx - rx * fz) + f_stop * arm_y
+    mz = (rx * fy - ry * fx) + f_stop * arm_z
+    return fx, fy, fz, mx, my, mz, f_nor, in_contact
+
+
+@njit(inline="always", **FAST)
+def plank_tire_contact(W, l, side_row, plank, hx, hy, hz, vx, vy, vz):
+    """Force of plank ``plank`` on one tire with its hub at H (in) moving at v (in/s),
+    global (the plane's part is ``tire_contact``'s): ``surface_tire_contact`` with the
+    plank's distance and normal at the hub; zero where the plank is not the lane's."""
+    distance, nx, ny, nz = plank_distance(W, l, plank, hx, hy, hz)
+    return surface_tire_contact(W, l, side_row, distance, nx, ny, nz,
+                                plank < W[DERIVED.n_planks * LANES + l], vx, vy, vz)
+
+
+@njit(inline="always", **FAST)
+def heightfield_tire_contact(W, l, side_row, hx, hy, hz, vx, vy, vz):
+    """Force of the batch's heightfield on one tire: ``surface_tire_contact`` with the
+    heightfield's tangent plane below the hub; zero unless the lane's ground is it."""
+    distance, nx, ny, nz = heightfield_distance(W, hx, hy, hz)
+    return surface_tire_contact(W, l, side_row, distance, nx, ny, nz,
+                                W[DERIVED.heightfield * LANES + l] != 0.0, vx, vy, vz)

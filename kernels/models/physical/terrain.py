@@ -1,0 +1,148 @@
+"""Terrain of the `physical` variants: a plane through the origin with planks on it
+(docs/physical.md, "Terrain").
+
+The plane's height is x tan(grade) + y tan(cross-slope); its upward unit normal n is
+-(tan grade, tan cross, 1) / sqrt(1 + tan^2 grade + tan^2 cross) in the global frame
+(z down). A plank is a box across the plane, as long as the plane, whose two top edges
+are rounded; its cross-section lies in the plane of m (across it, along the ground) and
+n. A point's contact with each piece is taken apart: the plane's height n . p, and
+the plank's signed distance with its outward normal, so a tire at a plank's foot
+presses on both the plane and the plank's side.
+"""
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ...flags import FAST
+from ...layout import CONTROL, LANES
+from ...trig import sin_cos
+from .layout import DERIVED, GRID_START, HEIGHTFIELD, PLANK, PLANK_ROWS, PLANK_STRIDE
+
+_TINY = 1e-12
+"""A distance (in) below which a box's outer distance counts as 0 (the point is on or in it)."""
+
+
+@njit(inline="always", **FAST)
+def plane_normal(tan_grade, tan_cross):
+    """Upward unit normal (global, z down) of the plane z = -x tan_grade - y tan_cross."""
+    inv = 1.0 / math.sqrt(1.0 + tan_grade * tan_grade + tan_cross * tan_cross)
+    return -tan_grade * inv, -tan_cross * inv, -inv
+
+
+@njit(inline="always", **FAST)
+def tilt_plane(W):
+    """A tilt table: the plane's normal and the tires' "down" at each lane's stage time,
+    in every block where some lane's plane tilts (nothing in the others)."""
+    tilting = False
+    for l in range(LANES):
+        tilting |= W[DERIVED.tilting * LANES + l] != 0.0
+    if tilting:
+        for l in range(LANES):
+            cross = (W[DERIVED.cross_slope_rad * LANES + l]
+                     + W[DERIVED.tilt_rate_rad_per_s * LANES + l] * W[CONTROL.stage_t_s * LANES + l])
+            sin_c, cos_c = sin_cos(cross)
+            nx, ny, nz = plane_normal(W[DERIVED.tan_grade * LANES + l], sin_c / cos_c)
+            on = W[DERIVED.tilting * LANES + l] != 0.0
+            ground_normal = W[DERIVED.ground_normal * LANES + l] != 0.0
+            W[DERIVED.normal_x * LANES + l] = nx if on else W[DERIVED.normal_x * LANES + l]
+            W[DERIVED.normal_y * LANES + l] = ny if on else W[DERIVED.normal_y * LANES + l]
+            W[DERIVED.normal_z * LANES + l] = nz if on else W[DERIVED.normal_z * LANES + l]
+            W[DERIVED.down_x * LANES + l] = -nx if on & ground_normal else W[DERIVED.down_x * LANES + l]
+            W[DERIVED.down_y * LANES + l] = -ny if on & ground_normal else W[DERIVED.down_y * LANES + l]
+            W[DERIVED.down_z * LANES + l] = -nz if on & ground_normal else W[DERIVED.down_z * LANES + l]
+
+
+@njit(inline="always", **FAST)
+def plank_distance(W, l, plank, px, py, pz):
+    """Signed distance (in) of the point p (in, global) from plank ``plank`` (negative
+    inside it), and the plank's outward unit normal (global) at its nearest point."""
+    row = PLANK_ROWS + PLANK_STRIDE * plank
+    mx = W[(row + PLANK.across_x) * LANES + l]
+    my = W[(row + PLANK.across_y) * LANES + l]
+    mz = W[(row + PLANK.across_z) * LANES + l]
+    nx = W[DERIVED.normal_x * LANES + l]
+    ny = W[DERIVED.normal_y * LANES + l]
+    nz = W[DERIVED.normal_z * LANES + l]
+    half_width = W[(row + PLANK.half_width_in) * LANES + l]
+    height = W[(row + PLANK.height_in) * LANES + l]
+    radius = W[(row + PLANK.edge_radius_in) * LANES + l]
+    across = px * mx + py * my + pz * mz - W[(row + PLANK.centre_in) * LANES + l]
+    up = px * nx + py * ny + pz * nz
+    # the box [-w/2, w/2] x [-h, h] in (across, up) with its corners rounded by r: the
+    # lower half is under the plane, so only its top edges are ever met
+    qa = abs(across) - (half_width - radius)
+    qu = abs(up) - (height - radius)
+    oa = qa if qa > 0.0 else 0.0
+    ou = qu if qu > 0.0 else 0.0
+    outer = math.sqrt(oa * oa + ou * ou)
+    inner = qa if qa > qu else qu
+    inner = inner if inner < 0.0 else 0.0
+    distance = outer + inner - radius
+    rounded = outer > _TINY
+    inv = 1.0 / outer if rounded else 0.0
+    ga = oa * inv if rounded else (1.0 if qa > qu else 0.0)
+    gu = ou * inv if rounded else (0.0 if qa > qu else 1.0)
+    ga = -ga if across < 0.0 else ga
+    gu = -gu if up < 0.0 else gu
+    return distance, ga * mx + gu * nx, ga * my + gu * ny, ga * mz + gu * nz
+
+
+@njit(inline="always", **FAST)
+def plank_near(W, l, plank, gx, gy, gz):
+    """Whether some point within ``DERIVED.reach_in`` of G (in, global) may touch the plank."""
+    row = PLANK_ROWS + PLANK_STRIDE * plank
+    across = (gx * W[(row + PLANK.across_x) * LANES + l] + gy * W[(row + PLANK.across_y) * LANES + l]
+              + gz * W[(row + PLANK.across_z) * LANES + l] - W[(row + PLANK.centre_in) * LANES + l])
+    up = gx * W[DERIVED.normal_x * LANES + l] + gy * W[DERIVED.normal_y * LANES + l] + gz * W[
+        DERIVED.normal_z * LANES + l]
+    reach = W[DERIVED.reach_in * LANES + l]
+    return ((abs(across) < W[(row + PLANK.half_width_in) * LANES + l] + reach)
+            & (up < W[(row + PLANK.height_in) * LANES + l] + reach)
+            & (plank < W[DERIVED.n_planks * LANES + l]))
+
+
+@njit(inline="always", **FAST)
+def heightfield_sample(W, x, y):
+    """Height (in, up) of the batch's heightfield at (x, y) (in, global) and its slopes
+    dh/dx, dh/dy: bilinear in the grid's cell, the edge's values beyond the grid (flat
+    there). The grid lies in the work array after the lane rows (``HEIGHTFIELD``)."""
+    grid = GRID_START
+    n_x = W[grid + HEIGHTFIELD.n_x]
+    n_y = W[grid + HEIGHTFIELD.n_y]
+    inv_spacing = W[grid + HEIGHTFIELD.inv_spacing_per_in]
+    u = (x - W[grid + HEIGHTFIELD.x0_in]) * inv_spacing
+    v = (y - W[grid + HEIGHTFIELD.y0_in]) * inv_spacing
+    inside_u = (u > 0.0) & (u < n_x - 1.0)
+    inside_v = (v > 0.0) & (v < n_y - 1.0)
+    u = u if u > 0.0 else 0.0
+    u = u if u < n_x - 1.0 else n_x - 1.0
+    v = v if v > 0.0 else 0.0
+    v = v if v < n_y - 1.0 else n_y - 1.0
+    i = np.floor(u)
+    j = np.floor(v)
+    i = i if i < n_x - 2.0 else n_x - 2.0
+    j = j if j < n_y - 2.0 else n_y - 2.0
+    fu = u - i
+    fv = v - j
+    first = grid + len(HEIGHTFIELD) + int(j) * int(n_x) + int(i)
+    h00 = W[first]
+    h10 = W[first + 1]
+    h01 = W[first + int(n_x)]
+    h11 = W[first + int(n_x) + 1]
+    h = (1.0 - fv) * ((1.0 - fu) * h00 + fu * h10) + fv * ((1.0 - fu) * h01 + fu * h11)
+    dh_du = (1.0 - fv) * (h10 - h00) + fv * (h11 - h01)
+    dh_dv = (1.0 - fu) * (h01 - h00) + fu * (h11 - h10)
+    dh_dx = dh_du * inv_spacing if inside_u else 0.0
+    dh_dy = dh_dv * inv_spacing if inside_v else 0.0
+    return h, dh_dx, dh_dy
+
+
+@njit(inline="always", **FAST)
+def heightfield_distance(W, px, py, pz):
+    """Distance (in) of the point p from the heightfield's tangent plane at the point
+    straight below it (negative below), and that plane's upward unit normal (global)."""
+    h, dh_dx, dh_dy = heightfield_sample(W, px, py)
+    inv = 1.0 / math.sqrt(1.0 + dh_dx * dh_dx + dh_dy * dh_dy)
+    return -(pz + h) * inv, -dh_dx * inv, -dh_dy * inv, -inv
