@@ -11,6 +11,12 @@ left to right, ``steps_for``).
 
 Units are the listing's: inch, lbm, lbf, second, radian; z points down.
 
+The terrain is the spec's: a plane of grade ``ground_slope_deg`` and cross-slope
+``terrain_cross_slope_deg`` (tilting at ``terrain_tilt_rate_deg_per_s``, its motion felt by
+the contacts), with up to four planks (rounded boxes, each a contact of its own for every
+tire and hull corner). With ``drive`` = torque the plan's entries times the peak are the
+motor torques (in*lbf).
+
 State vector, ``attitude="quaternion"`` (variant ``physical``, 17 states): position of
 G ``x y z`` (in, global), the attitude quaternion ``q0 q1 q2 q3`` (scalar first, body to
 global), left and right wheel-triplet angles (rad, relative to the chassis), velocity
@@ -27,13 +33,13 @@ import numpy as np
 
 from .driver import steps_for
 from .layout import GC_LBM_IN_PER_LBF_S2, TIRES
-from .models.physical.parameters import OPTIONS
+from .models.physical.parameters import N_PLANKS, PARAMETERS
 
 ATTITUDES = ("quaternion", "euler_angles")
 N_STATES = {"quaternion": 17, "euler_angles": 16}
 N_POSITIONS = {"quaternion": 9, "euler_angles": 8}
 
-_CHOICES = {p.name: p.choices for p in OPTIONS}
+_CHOICES = {p.name: p.choices for p in PARAMETERS if p.choices}
 
 SPIN_SIDE = {tire: (0 if tire.startswith("L") else 1) for tire in TIRES}
 """Tire -> side (0 left, 1 right)."""
@@ -187,7 +193,9 @@ def vehicle_arrays(params):
         Mass ``m`` (lbm), inertias ``Jc`` (3x3), ``Js`` (2,) (lbm*in^2), ``sG``, ``sH``
         (6x3), hull corners ``s_hull`` (8x3) (in, from D, body), axle directions
         ``u_bar`` (2x3, body, as given: not normalized), tire, rim-stop, hull, motor
-        and ground constants, and the chosen option names.
+        constants (the friction coefficients times ``terrain_friction_scale``), the
+        terrain (the plane's normal ``n_g`` and planks ``planks`` at t = 0, with what
+        ``terrain_at`` needs for another time) and the chosen option names.
     """
     p = params
     alpha = p["ground_slope_deg"] / 180 * np.pi
@@ -195,7 +203,23 @@ def vehicle_arrays(params):
                         for x in (p["hull_rear_x_in"], p["hull_front_x_in"])
                         for y in (p["hull_left_y_in"], p["hull_right_y_in"])
                         for z in (p["hull_top_z_in"], p["hull_bottom_z_in"])])
-    return {
+    planks = [{"height": p[f"terrain_plank{i}_height_in"],
+               "half_width": p[f"terrain_plank{i}_width_in"] / 2,
+               "radius": p[f"terrain_plank{i}_edge_radius_in"],
+               "x0": p[f"terrain_plank{i}_x_in"],
+               "angle": p[f"terrain_plank{i}_angle_deg"] / 180 * np.pi}
+              for i in range(1, N_PLANKS + 1) if p[f"terrain_plank{i}_height_in"] > 0]
+    normal = _choice(p, "option_tire_normal")
+    cross_slope = p["terrain_cross_slope_deg"] / 180 * np.pi
+    tilt_rate = p["terrain_tilt_rate_deg_per_s"] / 180 * np.pi
+    if normal == "listing" and (cross_slope != 0 or tilt_rate != 0 or planks):
+        raise ValueError("option_tire_normal = listing has the listing's ground only: "
+                         "terrain_cross_slope_deg, terrain_tilt_rate_deg_per_s and planks must be 0")
+    if tilt_rate != 0 and (alpha != 0 or planks):
+        raise ValueError("a tilt table (terrain_tilt_rate_deg_per_s) turns about the x axis: "
+                         "ground_slope_deg must be 0 and it carries no planks")
+    friction_scale = p["terrain_friction_scale"]
+    veh = {
         "m": p["chassis_mass_lbm"],
         "Jc": np.diag([p["chassis_roll_inertia_lbm_in2"], p["chassis_pitch_inertia_lbm_in2"],
                        p["chassis_yaw_inertia_lbm_in2"]]),
@@ -211,7 +235,7 @@ def vehicle_arrays(params):
         "half_width": p["tire_width_in"] / 2,
         "k": p["tire_stiffness_lbf_per_in"],
         "c": p["tire_damping_lbf_s_per_in"],
-        "mu": p["tire_adhesion_coeff"],
+        "mu": p["tire_adhesion_coeff"] * friction_scale,
         "mu_rr": p["tire_rolling_resistance_coeff"],
         "V_t": p["traction_saturation_slip_ips"],
         "V_l": p["lateral_saturation_speed_ips"],
@@ -223,21 +247,95 @@ def vehicle_arrays(params):
         "s_hull": corners,
         "k_h": p["hull_stiffness_lbf_per_in"],
         "c_h": p["hull_damping_lbf_s_per_in"],
-        "mu_h": p["hull_friction_coeff"],
+        "mu_h": p["hull_friction_coeff"] * friction_scale,
         "V_h": p["hull_friction_saturation_speed_ips"],
         "T_max": p["motor_stall_torque_in_lbf"],
         "w_max": p["motor_no_load_speed_rpm"] * 2 * np.pi / 60,
+        "torque_drive": _choice(p, "drive") == "torque",
         "g": p["gravity_ips2"],
         # Octave's tand(x) is tan(x/180 * pi), the listing's ground
+        "alpha": alpha,
         "tan_slope": np.tan(alpha),
-        "n_g": np.array([-np.sin(alpha), 0.0, -np.cos(alpha)]),
-        "normal": _choice(p, "option_tire_normal"),
+        "cross_slope": cross_slope,
+        "tilt_rate": tilt_rate,
+        "plank_params": planks,
+        "normal": normal,
         "unilateral": _choice(p, "option_unilateral_tire") == "on",
         "rim_stop": _choice(p, "option_rim_stop") == "on",
         "shape": _choice(p, "option_tire_shape"),
+        "tread": _choice(p, "option_rolling_direction") == "tread",
         "gyroscopic": _choice(p, "option_gyroscopic") == "on",
         "hull": _choice(p, "option_hull_contact") == "on",
     }
+    veh["n_g"], veh["planks"] = _terrain(veh, 0.0)
+    return veh
+
+
+# --------------------------------------------------------------------------- terrain
+
+def plane_normal(tan_alpha, tan_beta):
+    """n_g = -(tan a, tan b, 1) / sqrt(1 + tan^2 a + tan^2 b): the plane's unit upward normal."""
+    return -np.array([tan_alpha, tan_beta, 1.0]) / np.sqrt(1.0 + tan_alpha ** 2 + tan_beta ** 2)
+
+
+def _terrain(veh, t):
+    """(n_g, planks) at time t: the plane's normal, and each plank's across-vector m,
+    m . p0, half width, height and edge radius (spec, "Ground: the terrain")."""
+    beta = veh["cross_slope"] + veh["tilt_rate"] * t
+    n_g = plane_normal(veh["tan_slope"], np.tan(beta))
+    x_hat = np.array([1.0, 0.0, 0.0])
+    t1 = x_hat - (x_hat @ n_g) * n_g
+    t1 = t1 / _norm(t1)
+    t2 = cross(t1, n_g)
+    planks = []
+    for plank in veh["plank_params"]:
+        gamma = plank["angle"]
+        m = np.cos(gamma) * t1 - np.sin(gamma) * t2
+        p0 = np.array([plank["x0"], 0.0, -plank["x0"] * veh["tan_slope"]])
+        planks.append({"m": m, "m_p0": float(m @ p0), "half_width": plank["half_width"],
+                       "height": plank["height"], "radius": plank["radius"]})
+    return n_g, planks
+
+
+def plane_velocity(X, veh):
+    """v_p(X) = w_t (0, X_z, -X_y): the velocity (in/s) of the tilt table's point X, the
+    plane turning about the x axis at -w_t."""
+    w_t = veh["tilt_rate"]
+    return np.array([0.0, w_t * X[2], -w_t * X[1]])
+
+
+def terrain_at(veh, t):
+    """The vehicle dict with its terrain (n_g, planks) at time t (the tilt table's
+    cross-slope at the derivative's stage time); ``veh`` itself when nothing tilts."""
+    if veh["tilt_rate"] == 0:
+        return veh
+    n_g, planks = _terrain(veh, t)
+    return {**veh, "n_g": n_g, "planks": planks}
+
+
+def _sign(x):
+    return 1.0 if x >= 0 else -1.0
+
+
+def plank_distance(X, plank, n_g):
+    """(dist, n): signed distance (in, negative inside) of point X from a plank's rounded
+    box and its outward unit normal (global)."""
+    r = plank["radius"]
+    a = float(plank["m"] @ X) - plank["m_p0"]
+    h = float(n_g @ X)
+    q_a = abs(a) - (plank["half_width"] - r)
+    q_h = abs(h) - (plank["height"] - r)
+    o_a, o_h = max(q_a, 0.0), max(q_h, 0.0)
+    o_norm = np.sqrt(o_a * o_a + o_h * o_h)
+    dist = o_norm + min(max(q_a, q_h), 0.0) - r
+    if o_norm > 1e-12:
+        g_a, g_h = o_a / o_norm, o_h / o_norm
+    elif q_a > q_h:
+        g_a, g_h = 1.0, 0.0
+    else:
+        g_a, g_h = 0.0, 1.0
+    n = _sign(a) * g_a * plank["m"] + _sign(h) * g_h * n_g
+    return float(dist), n
 
 
 # --------------------------------------------------------------------------- tire
@@ -280,18 +378,19 @@ def _deflection(hub, u_axle, veh):
 
 
 def tire_force(hub, v_hub, w_wheel, u_axle, veh):
-    """Contact point, force and normal force of one tire (spec, "Tire contact").
+    """Contact point, force and normal force of one tire on the plane (spec, "Tire contact").
 
     Parameters
     ----------
     hub, v_hub : (3,) array
-        Hub position (in) and velocity (in/s), global.
+        Hub position (in) and velocity (in/s), global (on a tilt table, the velocity
+        relative to the plane's point at the contact point is taken here).
     w_wheel : (3,) array
         Angular velocity of the side's wheels, rad/s, global.
     u_axle : (3,) array
         The side's axle direction A u_bar_s, global.
     veh : dict
-        As returned by ``vehicle_arrays``.
+        As returned by ``vehicle_arrays`` (or ``terrain_at``).
 
     Returns
     -------
@@ -303,13 +402,32 @@ def tire_force(hub, v_hub, w_wheel, u_axle, veh):
         The reported normal force: f_n (ground normal) or -F_z (listing normal); 0 off
         the ground.
     in_contact : bool
-        delta > 0.
+        delta > 0 (and, unilateral, f_n > 0).
+    stop_moment : (3,) array
+        (C_s - C) x f_s n, the rim stop's moment beyond that of F at C, lbf*in.
     """
     delta, n, d, o, E, rho_z = _deflection(hub, u_axle, veh)
     if veh["normal"] == "listing":
         rho = np.array([o[0], o[1], rho_z])
     else:
         rho = o - delta * d
+    if veh["tilt_rate"] != 0:  # the hub's velocity relative to the tilt table's point at C
+        v_hub = v_hub - plane_velocity(hub + rho, veh)
+    return _tire_law(v_hub, w_wheel, u_axle, n, delta, o, E, rho, veh)
+
+
+def plank_tire_force(hub, v_hub, w_wheel, u_axle, plank, veh):
+    """One tire against one plank (spec, "Planks on a tire"): as ``tire_force``, with the
+    plank's dist and n at the hub and the tire's shape taken for d = -n."""
+    dist, n = plank_distance(hub, plank, veh["n_g"])
+    o, E = tire_shape(u_axle, -n, veh)
+    delta = E - dist
+    rho = o + delta * n
+    return _tire_law(v_hub, w_wheel, u_axle, n, delta, o, E, rho, veh)
+
+
+def _tire_law(v_hub, w_wheel, u_axle, n, delta, o, E, rho, veh):
+    """The tire's normal force, rim stop and friction on a contact of normal n."""
     if not delta > 0:
         return rho, np.zeros(3), 0.0, False, np.zeros(3)
 
@@ -332,9 +450,22 @@ def tire_force(hub, v_hub, w_wheel, u_axle, veh):
     spinning = w_wheel @ w_wheel > veh["w_spin_min"] ** 2
     v_r = cross(w_wheel, rho) if spinning else cross(u_axle, rho)
     v_t = v_r - (v_r @ n) * n
-    v_t_sq = float(v_t @ v_t)
-    roll_dir = -v_t / np.sqrt(v_t_sq) if not v_t_sq < 1e-24 else np.zeros(3)
-    V = np.sqrt(v_t_sq) if spinning else 0.0
+    tread = cross(u_axle, n)
+    tread_sq = float(tread @ tread)
+    if veh["tread"] and tread_sq > 1e-12:
+        # along the tread, u x n, at the tread's speed (a still tire: along +t, the
+        # listing's still direction)
+        t_dir = tread / np.sqrt(tread_sq)
+        tau = -float(v_t @ t_dir)
+        if spinning:
+            roll_dir = t_dir if tau >= 0 else -t_dir
+            V = abs(tau)
+        else:
+            roll_dir, V = t_dir, 0.0
+    else:  # the listing's (also a tread tire lying flat on its side)
+        v_t_sq = float(v_t @ v_t)
+        roll_dir = -v_t / np.sqrt(v_t_sq) if not v_t_sq < 1e-24 else np.zeros(3)
+        V = np.sqrt(v_t_sq) if spinning else 0.0
     lat_dir = cross(n, roll_dir)
 
     slip = V - float(v_hub @ roll_dir)
@@ -357,20 +488,33 @@ def tire_force(hub, v_hub, w_wheel, u_axle, veh):
 # --------------------------------------------------------------------------- hull
 
 def hull_corner_force(P, v, veh):
-    """Force of the ground on a hull corner at P moving at v (global; in, in/s), lbf."""
+    """Force of the plane on a hull corner at P moving at v (global; in, in/s), lbf."""
     n_g = veh["n_g"]
-    depth = -float(P @ n_g)
+    if veh["tilt_rate"] != 0:  # relative to the tilt table's point at P
+        v = v - plane_velocity(P, veh)
+    return _hull_law(-float(P @ n_g), n_g, v, veh)
+
+
+def plank_corner_force(P, v, plank, veh):
+    """Force of a plank on a hull corner at P moving at v (global; in, in/s), lbf."""
+    dist, n = plank_distance(P, plank, veh["n_g"])
+    return _hull_law(-dist, n, v, veh)
+
+
+def _hull_law(depth, n, v, veh):
+    """Penalty spring-damper along n and regularized Coulomb friction, lbf."""
     if not depth > 0:
         return np.zeros(3)
-    f = max(veh["k_h"] * depth - veh["c_h"] * float(v @ n_g), 0.0)
-    v_t = v - (v @ n_g) * n_g
-    return f * n_g - veh["mu_h"] * f * v_t / max(_norm(v_t), veh["V_h"])
+    f = max(veh["k_h"] * depth - veh["c_h"] * float(v @ n), 0.0)
+    v_t = v - (v @ n) * n
+    return f * n - veh["mu_h"] * f * v_t / max(_norm(v_t), veh["V_h"])
 
 
 # --------------------------------------------------------------------------- body
 
 def _derivative(t, y, veh, plan_times_s, throttle_left, throttle_right, prev_angles, attitude):
     """The spec's state rates and outputs on a prepared vehicle and throttle table."""
+    veh = terrain_at(veh, t)
     r_G = y[0:3]
     A, attitude_rate = _attitude_of(y, attitude)
     v_G, w = y[-8:-5], y[-5:-2]
@@ -389,22 +533,27 @@ def _derivative(t, y, veh, plan_times_s, throttle_left, throttle_right, prev_ang
         arm = veh["sH"][j] - veh["sG"]
         hub = r_G + A @ arm
         v_hub = v_G + A @ cross(w, arm)
-        rho, F, normal_force, in_contact, stop_moment = tire_force(
-            hub, v_hub, w_wheels[side], u_axle[side], veh)
-        forces.append(F)
-        moments_G.append(cross(hub + rho - r_G, F) + stop_moment)
-        tau[side] = tau[side] + float(u_axle[side] @ (cross(rho, F) + stop_moment))
-        normal_forces[tire] = normal_force
-        contacts[tire] = in_contact
+        contact = tire_force(hub, v_hub, w_wheels[side], u_axle[side], veh)
+        normal_forces[tire], contacts[tire] = 0.0, False
+        # the plane first, then each plank: contacts of their own whose forces add
+        for rho, F, normal_force, in_contact, stop_moment in (
+                contact, *(plank_tire_force(hub, v_hub, w_wheels[side], u_axle[side], plank, veh)
+                           for plank in veh["planks"])):
+            forces.append(F)
+            moments_G.append(cross(hub + rho - r_G, F) + stop_moment)
+            tau[side] = tau[side] + float(u_axle[side] @ (cross(rho, F) + stop_moment))
+            normal_forces[tire] = normal_forces[tire] + normal_force
+            contacts[tire] = contacts[tire] or in_contact
 
     if veh["hull"]:
         for s_k in veh["s_hull"]:
             arm = s_k - veh["sG"]
             P = r_G + A @ arm
             v = v_G + A @ cross(w, arm)
-            F = hull_corner_force(P, v, veh)
-            forces.append(F)
-            moments_G.append(cross(P - r_G, F))
+            for F in (hull_corner_force(P, v, veh),
+                      *(plank_corner_force(P, v, plank, veh) for plank in veh["planks"])):
+                forces.append(F)
+                moments_G.append(cross(P - r_G, F))
 
     F_sum = forces[0]
     for F in forces[1:]:
@@ -414,7 +563,10 @@ def _derivative(t, y, veh, plan_times_s, throttle_left, throttle_right, prev_ang
         M_G = M_G + M
 
     tc = (np.interp(t, plan_times_s, throttle_left), np.interp(t, plan_times_s, throttle_right))
-    torque = [veh["T_max"] * (tc[s] - thd[s] / veh["w_max"]) for s in (0, 1)]
+    if veh["torque_drive"]:  # the plan's value times the peak is the motor torque, in*lbf
+        torque = [float(tc[s]) for s in (0, 1)]
+    else:
+        torque = [veh["T_max"] * (tc[s] - thd[s] / veh["w_max"]) for s in (0, 1)]
     net = [torque[s] + tau[s] for s in (0, 1)]
 
     gc = GC_LBM_IN_PER_LBF_S2
@@ -477,9 +629,10 @@ def derivative(t, y, params, plan_times_s, plan_left, plan_right, peak, prev_ang
     params : dict
         {name: value} as ``sweeper.model.vehicle.vehicle_parameters(model="physical")``.
     plan_times_s, plan_left, plan_right : (P,) arrays
-        Throttle plan: breakpoint times (s) and entries as fractions of the peak.
+        Plan: breakpoint times (s) and entries as fractions of the peak.
     peak : float
-        Peak throttle multiplying the plan's entries.
+        Peak multiplying the plan's entries: the throttle, or with ``drive`` = torque the
+        motor torque (in*lbf).
     prev_angles : (2,) sequence
         (roll_rad, pitch_rad) reported at the previous derivative evaluation (the third
         return value of that call); (0, 0) at a rollout's start. Unused by "euler_angles",
@@ -510,27 +663,53 @@ def derivative(t, y, params, plan_times_s, plan_left, plan_right, peak, prev_ang
 
 # --------------------------------------------------------------------------- initial state
 
+def quaternion_product(a, b):
+    """Hamilton product a b of quaternions (scalar first): A(a b) = A(a) A(b)."""
+    a0, av = a[0], np.asarray(a[1:], float)
+    b0, bv = b[0], np.asarray(b[1:], float)
+    return np.concatenate([[a0 * b0 - av @ bv], a0 * bv + b0 * av + cross(av, bv)])
+
+
+def roll_pitch_quaternion(phi, theta):
+    """q(phi, theta) of z-y-x angles with yaw 0: Ry(theta) Rx(phi)."""
+    return np.array([np.cos(phi / 2) * np.cos(theta / 2), np.sin(phi / 2) * np.cos(theta / 2),
+                     np.cos(phi / 2) * np.sin(theta / 2), -np.sin(phi / 2) * np.sin(theta / 2)])
+
+
 def initial_state(params, attitude="quaternion"):
     """Initial state (spec, "Initial state"), (17,) or (16,) array.
 
-    G at the listing's upright static ride height (D at z = -R + m/(6k), G at D + sG),
-    raised by ``initial_height_in``, the body turned about G by ``initial_roll_deg`` and
-    ``initial_pitch_deg`` (z-y-x, yaw 0), angular velocity ``initial_w*_rad_per_s`` (body),
-    everything else at rest.
+    Standing on the plane (``ground`` normal: n = n_g at t = 0) or level (``listing``:
+    n = (0, 0, -1)): attitude A_p of z-y-x angles roll -asin(-n_y), pitch atan2(-n_x,
+    -n_z), yaw 0; D at (R - m (-n_z)/(6k) + h0) n (h0 = ``initial_height_in``), G at
+    D + A_p s_G; the body turned about G by ``initial_roll_deg`` and ``initial_pitch_deg``
+    (z-y-x, yaw 0) relative to A_p, q = q_p q_u; angular velocity
+    ``initial_w*_rad_per_s`` (body), everything else at rest.
     """
     _check_attitude(attitude)
     veh = vehicle_arrays(params)
-    r_D = np.array([0.0, 0.0, -veh["R"] + veh["m"] / (6 * veh["k"])])
-    # SPEC: "raised" read as straight up (-z), also on a slope, as the listing places
-    # the vehicle without regard to the slope.
-    r_G = r_D + veh["sG"] - np.array([0.0, 0.0, params["initial_height_in"]])
+    n = veh["n_g"] if veh["normal"] == "ground" else np.array([0.0, 0.0, -1.0])
+    # SPEC: "body x along the plane's own x direction" is read as the formula given
+    # (yaw 0): body x is the plane's line in the x-z plane, which is t1 (the projection
+    # of x on the plane) only when the grade or the cross-slope is 0.
+    phi_p = -np.arcsin(-n[1])
+    theta_p = np.arctan2(-n[0], -n[2])
+    q_p = roll_pitch_quaternion(phi_p, theta_p)
+    A_p = quaternion_matrix(q_p)
+    r_D = (veh["R"] - veh["m"] * (-n[2]) / (6 * veh["k"]) + params["initial_height_in"]) * n
+    r_G = r_D + A_p @ veh["sG"]
     phi = params["initial_roll_deg"] / 180 * np.pi
     theta = params["initial_pitch_deg"] / 180 * np.pi
+    q = quaternion_product(q_p, roll_pitch_quaternion(phi, theta))
     if attitude == "quaternion":
-        orientation = np.array([np.cos(phi / 2) * np.cos(theta / 2), np.sin(phi / 2) * np.cos(theta / 2),
-                                np.cos(phi / 2) * np.sin(theta / 2), -np.sin(phi / 2) * np.sin(theta / 2)])
-    else:
+        orientation = q
+    elif n[0] == 0 and n[1] == 0:  # level ground: the given angles themselves
         orientation = np.array([phi, theta, 0.0])
+    else:
+        A = quaternion_matrix(q)
+        orientation = np.array([np.arctan2(A[2, 1], A[2, 2]),
+                                np.arctan2(-A[2, 0], np.sqrt(A[2, 1] ** 2 + A[2, 2] ** 2)),
+                                np.arctan2(A[1, 0], A[0, 0])])
     w = np.array([params["initial_wx_rad_per_s"], params["initial_wy_rad_per_s"],
                   params["initial_wz_rad_per_s"]])
     return np.concatenate([r_G, orientation, [0.0, 0.0], np.zeros(3), w, [0.0, 0.0]])
@@ -678,6 +857,8 @@ def potential_energy(y, params, attitude="quaternion"):
 
     The rim stop is a scaled copy of the tire whose force acts at its own contact point,
     so its energy k_s (delta - delta_s)^2 / 2 is exact for every shape too.
+
+    The plane only, at t = 0: the planks' contacts are not included.
     """
     _check_attitude(attitude)
     veh = vehicle_arrays(params)

@@ -1,15 +1,20 @@
 """The NumPy reference of the `physical` variants (kernels/reference_physical.py) against
-the thesis oracle, the rigid body's invariants, and itself across attitudes."""
+the thesis oracle, the rigid body's invariants, itself across attitudes, and the kernel on
+the terrain (cross-slopes, a tilt table, planks), the torque drive and the initial state
+on a plane."""
 
 import numpy as np
 import pytest
 
 from kernels import reference_physical as rp
 from kernels.layout import OUTPUT_FIELDS, TIRES
+from kernels.models import variant
 from kernels.models.physical.parameters import OPTION_NAMES, PARAMETERS
 from kernels.models.thesis.parameters import PARAMETERS as THESIS_PARAMETERS
 from kernels.reference import KEEP_NAMES, reference_rollout
+from sweeper import Rollout, trajectory
 from sweeper.model.maneuvers import Plan, plan_named
+from sweeper.model.vehicle import vehicle_parameters
 
 DEFAULTS = {p.name: p.default for p in PARAMETERS}
 COAST = Plan("coast", (0.0, 20.0), (0.0, 0.0), (0.0, 0.0), "zero throttle")
@@ -189,3 +194,113 @@ def test_listing_normal_reverses_below_the_ground():
     ground = rp.vehicle_arrays({**params, "option_tire_normal": 1.0})
     _, force, normal, _, _ = rp.tire_force(hub, np.zeros(3), np.zeros(3), u, ground)
     assert force[2] < 0 and normal == pytest.approx(50.0)  # k (R + 1)
+
+
+def test_plank_distance_is_the_rounded_box_s():
+    # level plane, plank across x at x0 = 10: 4 in wide, 1 in high, edges rounded by 0.25 in
+    params = {**DEFAULTS, "terrain_plank1_height_in": 1.0, "terrain_plank1_width_in": 4.0,
+              "terrain_plank1_edge_radius_in": 0.25, "terrain_plank1_x_in": 10.0}
+    veh = rp.vehicle_arrays(params)
+    plank, n_g = veh["planks"][0], veh["n_g"]
+    up, ahead = np.array([0.0, 0.0, -1.0]), np.array([1.0, 0.0, 0.0])
+    cases = [((10.0, 5.0, -3.0), 2.0, up),             # above its top
+             ((13.0, 0.0, -0.5), 1.0, ahead),          # beside its front face
+             ((10.5, 0.0, -0.9), -0.1, up),            # inside, nearest the top
+             ((11.75 + 0.6, 0.0, -(0.75 + 0.8)), 0.75, (0.6, 0.0, -0.8))]  # off the rounded edge
+    for X, dist, n in cases:
+        d, normal = rp.plank_distance(np.array(X), plank, n_g)
+        assert d == pytest.approx(dist, abs=1e-12)
+        np.testing.assert_allclose(normal, n, atol=1e-12)
+
+
+def test_initial_state_stands_on_the_plane():
+    params = {**DEFAULTS, "ground_slope_deg": 5.0, "terrain_cross_slope_deg": -10.0, "initial_height_in": 1.5}
+    y = rp.initial_state(params)
+    veh = rp.vehicle_arrays(params)
+    A = rp.quaternion_matrix(y[3:7])
+    n_g = veh["n_g"]
+    np.testing.assert_allclose(A[:, 2], -n_g, atol=1e-15)  # body z along -n
+    assert A[1, 0] == pytest.approx(0.0, abs=1e-15)  # yaw 0
+    sink = veh["m"] * -n_g[2] / (6 * veh["k"])
+    for arm in veh["sH"] - veh["sG"]:  # every hub R - sink + h0 above the plane
+        assert (y[:3] + A @ arm) @ n_g == pytest.approx(veh["R"] - sink + 1.5, abs=1e-12)
+
+
+# ---- the kernel against the reference on the terrain and the torque drive --------------------
+
+def _cut(plan, seconds):
+    """The plan up to ``seconds`` (a last breakpoint there, interpolated)."""
+    times, left, right = plan.as_arrays()
+    keep = times < seconds
+    return Plan(f"{plan.name}_{seconds:g}s", (*times[keep], seconds),
+                (*left[keep], float(np.interp(seconds, times, left))),
+                (*right[keep], float(np.interp(seconds, times, right))))
+
+
+def scaled_difference(a, b):
+    """max over the rows of |a - b| / max(max |b|, 1), per column, and its maximum (as
+    tests/test_physical.py: states that are zero by symmetry carry rounding noise that no
+    relative measure of their own can judge)."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    return (np.abs(a - b).max(axis=0) / np.maximum(np.abs(b).max(axis=0), 1.0)).max()
+
+
+LOADS = [f"normal_force_{tire}_lbf" for tire in TIRES]
+STILL = Plan("still", (0.0, 1.5), (0.0, 0.0), (0.0, 0.0), "no throttle")
+TORQUE_PLAN = Plan("torque_ramp", (0.0, 1.0, 2.0), (0.0, 11.0, 11.0), (0.0, 11.0, 7.0),
+                   "motor torques, in*lbf: both up to 11 over 1 s, the right eased to 7 by 2 s")
+PLANK = {"terrain_plank1_height_in": 1.0, "terrain_plank1_width_in": 4.0,
+         "terrain_plank1_edge_radius_in": 0.25, "terrain_plank1_x_in": 40.0}
+OBLIQUE_PLANK = {"terrain_plank1_height_in": 2.0, "terrain_plank1_width_in": 4.0,
+                 "terrain_plank1_edge_radius_in": 0.5, "terrain_plank1_x_in": 40.0,
+                 "terrain_plank1_angle_deg": 6.0, "terrain_friction_scale": 0.8}
+TERRAIN_CASES = {
+    # name: (plan, peak, overrides, marks); 1.5-2 s of rk4 at 1 ms, the kernel's default
+    "J-turn on a 15 deg cross-slope": (_cut(QUICK_JTURN, 2.0), 1.0, {"terrain_cross_slope_deg": 15.0}, ()),
+    "at rest on grade 5, cross-slope -10": (STILL, 1.0, {"ground_slope_deg": 5.0,
+                                                         "terrain_cross_slope_deg": -10.0}, ()),
+    "tilt table at 5 deg/s": (Plan("still", (0.0, 3.0), (0.0, 0.0), (0.0, 0.0)), 1.0,
+                              {"terrain_tilt_rate_deg_per_s": 5.0}, ()),
+    "hull sliding on a tilt table": (STILL, 1.0, {"terrain_tilt_rate_deg_per_s": 10.0, "initial_roll_deg": 175.0,
+                                                  "initial_height_in": 1.0, "terrain_friction_scale": 0.7}, ()),
+    "over a straight plank": (_cut(plan_named("straight"), 2.0), 0.8, PLANK, ()),
+    "over an oblique plank": (_cut(plan_named("straight"), 2.0), 0.8, OBLIQUE_PLANK, ()),
+    "torque drive": (TORQUE_PLAN, 1.0, {"drive": "torque"}, ()),
+    "hull dropped onto a plank": (STILL, 1.0, {"initial_roll_deg": 175.0, "initial_height_in": 2.0,
+                                               "terrain_plank1_height_in": 2.0, "terrain_plank1_width_in": 6.0,
+                                               "terrain_plank1_x_in": 3.0}, ()),
+}
+
+
+def _kernel_and_reference(plan, peak, overrides, model="physical", method="rk4"):
+    run = Rollout(plan, peak, overrides, model=model, integrator=method)
+    frame = trajectory(run, every=1)
+    attitude = "quaternion" if model == "physical" else "euler_angles"
+    states, outputs = rp.rollout(vehicle_parameters(overrides, model=model), run.plan, peak,
+                                 integrator=method, attitude=attitude)
+    kernel = frame[list(variant(model).state_names)].to_numpy()
+    n = len(kernel)
+    loads = np.column_stack([outputs[name] for name in LOADS])[: n - 1]
+    angles = np.column_stack([outputs["roll_rad"], outputs["pitch_rad"]])[: n - 1]
+    return {"states": scaled_difference(kernel, states[:n]),
+            "loads": scaled_difference(frame[LOADS].to_numpy()[:-1], loads),
+            "angles": scaled_difference(frame[["reported_roll_rad", "reported_pitch_rad"]].to_numpy()[:-1],
+                                        angles)}
+
+
+@pytest.mark.parametrize("case", [pytest.param(name, marks=case[3]) for name, case in TERRAIN_CASES.items()])
+def test_kernel_agrees_with_the_reference_on_the_terrain(case):
+    """The two implement docs/physical.md apart and differ by rounding: measured at most
+    6e-13 of a state's scale and 1.3e-12 of a load's (the J-turn on the cross-slope), the
+    others below 4e-14."""
+    plan, peak, overrides, _ = TERRAIN_CASES[case]
+    differences = _kernel_and_reference(plan, peak, overrides)
+    assert max(differences.values()) <= 1e-9, differences
+
+
+@pytest.mark.xfail(strict=True, reason="kernel reports roll -pi at an exact half-turn tie, the spec's "
+                   "round(x) = floor(x + 1/2) gives k = 0 and roll +pi (roll 180 deg, from (0, 0))")
+def test_kernel_reports_the_spec_s_branch_at_an_exact_tie():
+    plan = Plan("still", (0.0, 0.01), (0.0, 0.0), (0.0, 0.0))
+    differences = _kernel_and_reference(plan, 1.0, {"initial_roll_deg": 180.0, "initial_height_in": 30.0})
+    assert max(differences.values()) <= 1e-9, differences
