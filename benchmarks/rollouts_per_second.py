@@ -41,6 +41,7 @@ from kernels.integrators import INTEGRATORS  # noqa: E402
 from kernels.models import VARIANTS  # noqa: E402
 from kernels.reference import reference_rollout  # noqa: E402
 from sweeper import Rollout, pack, plan_named, vehicle_parameters  # noqa: E402
+from sweeper.model.terrain import Heightfield, Plank, Terrain  # noqa: E402
 from sweeper.run.simulation import run_packed  # noqa: E402
 
 DT_S = 0.001
@@ -58,10 +59,27 @@ print(time.perf_counter() - start)
 """
 
 
-def work_unit(n, exit_at="never", model="thesis", integrator=None):
+def work_unit(n, exit_at="never", model="thesis", integrator=None, terrain=None):
     peaks = np.linspace(*PEAK_RANGE, n) if n > 1 else np.array([0.9])
-    return pack([Rollout(MANEUVER, float(p), exit_at=exit_at, model=model, integrator=integrator)
+    return pack([Rollout(MANEUVER, float(p), exit_at=exit_at, model=model, integrator=integrator,
+                         terrain=terrain)
                  for p in peaks], DT_S)
+
+
+def terrains():
+    """The terrains whose cost the benchmark states against flat ground, on the J-turn's
+    ground (x -100..1000 in, y -600..600 in): a plane (grade 2, cross-slope 5 deg), two
+    planks across the path (1 in square at x = 100 in, 2 in at 6 deg at x = 300 in), and a
+    heightfield of 0.5 in waves on a 2 in grid (551 x 601 nodes, 2.6 MB)."""
+    xs, ys = np.arange(-100.0, 1001.0, 2.0), np.arange(-600.0, 601.0, 2.0)
+    x, y = np.meshgrid(xs, ys)
+    waves = 0.5 * np.sin(2 * np.pi * x / 37.0) * np.cos(2 * np.pi * y / 53.0)
+    return {
+        "flat": Terrain(),
+        "plane": Terrain("plane", 2.0, 5.0),
+        "planks": Terrain("planks", planks=(Plank(1.0, 4.0, 0.25, 100.0, 0.0), Plank(2.0, 4.0, 0.5, 300.0, 6.0))),
+        "heightfield": Terrain("heightfield", heightfield=Heightfield(waves, 2.0, xs[0], ys[0])),
+    }
 
 
 def time_kernel(packed, n_threads, repeats):
@@ -182,6 +200,22 @@ def measure(quick):
                                 "physical_ns_per_vehicle_step": best["physical"],
                                 "ratio": best["physical"] / best["thesis"]}
 
+    # terrain's cost on the physical variant (its default rk4), per vehicle-step, 1 thread,
+    # runs alternating, best of each
+    n_terrain = 64 if quick else 512
+    terrain_packs = {name: work_unit(n_terrain, model="physical", terrain=terrain)
+                     for name, terrain in terrains().items()}
+    for name in terrain_packs:  # compile (the heightfield grid is an argument)
+        run_packed(work_unit(1, model="physical", terrain=terrains()[name]), DT_S)
+    best = dict.fromkeys(terrain_packs, math.inf)
+    for _ in range(repeats + 1):
+        for name, packed in terrain_packs.items():
+            seconds, steps = time_kernel(packed, 1, 1)
+            best[name] = min(best[name], seconds / steps * 1e9)
+    results["terrain_cost"] = {"batch": n_terrain, "model": "physical", "integrator": "rk4", "threads": 1,
+                               "ns_per_vehicle_step": best,
+                               "ratio_to_flat": {name: best[name] / best["flat"] for name in best}}
+
     results["machine"] = {
         "cpu_model": cpu_model(),
         "cpu_count": os.cpu_count(),
@@ -226,6 +260,11 @@ def print_table(results, out=sys.stdout):
     print(f"physical / thesis per vehicle-step (Euler, batch {cost['batch']}, 1 thread, best of "
           f"alternating runs): {cost['physical_ns_per_vehicle_step']:.1f} / "
           f"{cost['thesis_ns_per_vehicle_step']:.1f} ns = {cost['ratio']:.2f}", file=out)
+    terrain = results["terrain_cost"]
+    print(f"terrain on the physical variant (rk4, batch {terrain['batch']}, 1 thread, best of alternating "
+          f"runs), ns per vehicle-step and x flat: " + ", ".join(
+              f"{name} {ns:.1f} ({terrain['ratio_to_flat'][name]:.2f})"
+              for name, ns in terrain["ns_per_vehicle_step"].items()), file=out)
     print(f"NumPy reference stepper: {reference_s:.3f} s per rollout "
           f"({1 / reference_s:.3f} rollouts/s, 1 core)", file=out)
     print(f"best kernel: {results['best_kernel_rollouts_per_s']:.0f} rollouts/s at batch "

@@ -32,6 +32,9 @@ from .layout import (
     HEIGHTFIELD,
     HUB_FROM_G,
     HULL,
+    PLANK,
+    PLANK_ROWS,
+    PLANK_STRIDE,
     SIDE,
     SIDE_ROWS,
     SIDE_STRIDE,
@@ -42,7 +45,7 @@ from .layout import (
     P,
     state_rows,
 )
-from .terrain import plank_near, tilt_plane
+from .terrain import heightfield_cell, heightfield_corners, plank_near, tilt_plane
 from .tire import heightfield_tire_contact, plank_tire_contact, side_shape, stop_arm, tire_contact
 
 _TINY = 1e-300
@@ -238,8 +241,9 @@ def tire_on_chassis(W, l, tire):
 @_kernel(inline="always", **FAST)
 def surface_on_tire(W, l, tire, surface):
     """Add the force of plank ``surface`` (>= 0) or of the heightfield
-    (``HEIGHTFIELD_SURFACE``) on one tire, its moment about G and its axle torque to the
-    tire's rows (after ``tire_on_chassis``)."""
+    (``HEIGHTFIELD_SURFACE``, its cell below the hub in rows HEIGHTFIELD_CELL) on one
+    tire, its moment about G and its axle torque to the tire's rows (after
+    ``tire_on_chassis``)."""
     gx_, gy_, gz_, hx, hy, hz, vx, vy, vz = hub_motion(W, l, tire)
     row = SIDE_ROWS + SIDE_STRIDE * (tire // 3)
     if surface == HEIGHTFIELD_SURFACE:
@@ -386,6 +390,36 @@ def report(W, l):
     W[OUTPUT.pitch_rad * LANES + l] = pitch
 
 
+@_kernel(inline="always", **FAST)
+def plank_block(W, plank):
+    """Plank ``plank``'s forces on every lane's tires and hull, each computed only in
+    blocks where some lane's tire (or hull corner) is within reach of the plank."""
+    near = False
+    for l in range(LANES):
+        near |= plank_near(W, l, plank, W[Y.x_in * LANES + l], W[Y.y_in * LANES + l], W[Y.z_in * LANES + l],
+                           W[DERIVED.reach_in * LANES + l])
+    if near:
+        for tire in range(6):
+            tire_near = False
+            for l in range(LANES):
+                _, _, _, hx, hy, hz, _, _, _ = hub_motion(W, l, tire)
+                tire_near |= plank_near(W, l, plank, hx, hy, hz, W[P.tire_radius_in * LANES + l])
+            if tire_near:
+                for l in range(LANES):
+                    surface_on_tire(W, l, tire, plank)
+        hull_near = False
+        for l in range(LANES):
+            height = lowest_corner_height(W, l, W[Y.x_in * LANES + l], W[Y.y_in * LANES + l],
+                                          W[Y.z_in * LANES + l], W[DERIVED.normal_x * LANES + l],
+                                          W[DERIVED.normal_y * LANES + l], W[DERIVED.normal_z * LANES + l])
+            hull_near |= ((W[DERIVED.hull_contact * LANES + l] != 0.0)
+                          & (height < W[(PLANK_ROWS + PLANK_STRIDE * plank + PLANK.height_in) * LANES + l]))
+        if hull_near:
+            for l in range(LANES):
+                hull_forces(W, l, plank, W[Y.x_in * LANES + l], W[Y.y_in * LANES + l], W[Y.z_in * LANES + l],
+                            W[XD * LANES + l], W[(XD + 1) * LANES + l], W[(XD + 2) * LANES + l])
+
+
 @_kernel(**FAST)
 def derivative_block(W):
     """State derivative of every lane of a block at its stage time (row CONTROL.stage_t_s,
@@ -416,6 +450,10 @@ def derivative_block(W):
     if heightfield:
         for tire in range(6):
             for l in range(LANES):
+                _, _, _, hx, hy, _, _, _, _ = hub_motion(W, l, tire)
+                heightfield_cell(W, l, hx, hy)
+            heightfield_corners(W)
+            for l in range(LANES):
                 surface_on_tire(W, l, tire, HEIGHTFIELD_SURFACE)
         hull_near = False
         top = W[GRID_START + HEIGHTFIELD.max_height_in]
@@ -433,18 +471,16 @@ def derivative_block(W):
     for l in range(LANES):
         n = W[DERIVED.n_planks * LANES + l]
         n_planks = n if n > n_planks else n_planks
-    for plank in range(int(n_planks)):
-        near = False
-        for l in range(LANES):
-            near |= plank_near(W, l, plank, W[Y.x_in * LANES + l], W[Y.y_in * LANES + l],
-                               W[Y.z_in * LANES + l])
-        if near:
-            for tire in range(6):
-                for l in range(LANES):
-                    surface_on_tire(W, l, tire, plank)
-            for l in range(LANES):
-                hull_forces(W, l, plank, W[Y.x_in * LANES + l], W[Y.y_in * LANES + l], W[Y.z_in * LANES + l],
-                            W[XD * LANES + l], W[(XD + 1) * LANES + l], W[(XD + 2) * LANES + l])
+    # one call per plank with its index a constant, so every row offset in the lane loops
+    # is one and they vectorize (a runtime plank index stops LLVM's loop vectorizer)
+    if n_planks > 0.0:
+        plank_block(W, 0)
+    if n_planks > 1.0:
+        plank_block(W, 1)
+    if n_planks > 2.0:
+        plank_block(W, 2)
+    if n_planks > 3.0:
+        plank_block(W, 3)
     for l in range(LANES):
         assemble(W, l)
     # the reports only at a step's start (every lane of a block is at the same stage):

@@ -109,6 +109,12 @@ TIRE_OUTPUT = namedtuple("PhysicalTireOutput", (
 TIRE_STRIDE = len(TIRE_OUTPUT)
 TIRE_ROWS = _rows.span(len(TIRES) * TIRE_STRIDE)
 
+HEIGHTFIELD_CELL = _rows.group("HeightfieldCell", (
+    "node", "fu", "fv", "inside_u", "inside_v", "h00", "h10", "h01", "h11"))
+"""The heightfield cell below one tire's hub (a tire at a time): its first node's index,
+the hub's fractions across it, whether it is inside the grid along x and y, and the
+heights at its corners (in)."""
+
 HULL = _rows.group("Hull", (
     "fx_lbf", "fy_lbf", "fz_lbf", "mx_g_in_lbf", "my_g_in_lbf", "mz_g_in_lbf"))
 """Sum of the hull corners' forces and moments about G, global."""

@@ -12,13 +12,12 @@ presses on both the plane and the plank's side.
 
 import math
 
-import numpy as np
 from numba import njit
 
 from ...flags import FAST
 from ...layout import CONTROL, LANES
 from ...trig import sin_cos
-from .layout import DERIVED, GRID_START, HEIGHTFIELD, PLANK, PLANK_ROWS, PLANK_STRIDE
+from .layout import DERIVED, GRID_START, HEIGHTFIELD, HEIGHTFIELD_CELL, PLANK, PLANK_ROWS, PLANK_STRIDE
 
 _TINY = 1e-12
 """A distance (in) below which a box's outer distance counts as 0 (the point is on or in it)."""
@@ -90,14 +89,13 @@ def plank_distance(W, l, plank, px, py, pz):
 
 
 @njit(inline="always", **FAST)
-def plank_near(W, l, plank, gx, gy, gz):
-    """Whether some point within ``DERIVED.reach_in`` of G (in, global) may touch the plank."""
+def plank_near(W, l, plank, px, py, pz, reach):
+    """Whether some point within ``reach`` (in) of p (in, global) may touch the plank."""
     row = PLANK_ROWS + PLANK_STRIDE * plank
-    across = (gx * W[(row + PLANK.across_x) * LANES + l] + gy * W[(row + PLANK.across_y) * LANES + l]
-              + gz * W[(row + PLANK.across_z) * LANES + l] - W[(row + PLANK.centre_in) * LANES + l])
-    up = gx * W[DERIVED.normal_x * LANES + l] + gy * W[DERIVED.normal_y * LANES + l] + gz * W[
+    across = (px * W[(row + PLANK.across_x) * LANES + l] + py * W[(row + PLANK.across_y) * LANES + l]
+              + pz * W[(row + PLANK.across_z) * LANES + l] - W[(row + PLANK.centre_in) * LANES + l])
+    up = px * W[DERIVED.normal_x * LANES + l] + py * W[DERIVED.normal_y * LANES + l] + pz * W[
         DERIVED.normal_z * LANES + l]
-    reach = W[DERIVED.reach_in * LANES + l]
     return ((abs(across) < W[(row + PLANK.half_width_in) * LANES + l] + reach)
             & (up < W[(row + PLANK.height_in) * LANES + l] + reach)
             & (plank < W[DERIVED.n_planks * LANES + l]))
@@ -120,8 +118,8 @@ def heightfield_sample(W, x, y):
     u = u if u < n_x - 1.0 else n_x - 1.0
     v = v if v > 0.0 else 0.0
     v = v if v < n_y - 1.0 else n_y - 1.0
-    i = np.floor(u)
-    j = np.floor(v)
+    i = float(int(u))  # u, v >= 0 here: truncation is the floor
+    j = float(int(v))
     i = i if i < n_x - 2.0 else n_x - 2.0
     j = j if j < n_y - 2.0 else n_y - 2.0
     fu = u - i
@@ -144,5 +142,66 @@ def heightfield_distance(W, px, py, pz):
     """Distance (in) of the point p from the heightfield's tangent plane at the point
     straight below it (negative below), and that plane's upward unit normal (global)."""
     h, dh_dx, dh_dy = heightfield_sample(W, px, py)
+    inv = 1.0 / math.sqrt(1.0 + dh_dx * dh_dx + dh_dy * dh_dy)
+    return -(pz + h) * inv, -dh_dx * inv, -dh_dy * inv, -inv
+
+
+@njit(inline="always", **FAST)
+def heightfield_cell(W, l, x, y):
+    """Find the heightfield cell below (x, y) (in, global) into rows HEIGHTFIELD_CELL (its
+    first node as a float index, the fractions, inside flags; not the heights)."""
+    grid = GRID_START
+    n_x = W[grid + HEIGHTFIELD.n_x]
+    n_y = W[grid + HEIGHTFIELD.n_y]
+    inv_spacing = W[grid + HEIGHTFIELD.inv_spacing_per_in]
+    u = (x - W[grid + HEIGHTFIELD.x0_in]) * inv_spacing
+    v = (y - W[grid + HEIGHTFIELD.y0_in]) * inv_spacing
+    inside_u = (u > 0.0) & (u < n_x - 1.0)
+    inside_v = (v > 0.0) & (v < n_y - 1.0)
+    u = u if u > 0.0 else 0.0
+    u = u if u < n_x - 1.0 else n_x - 1.0
+    v = v if v > 0.0 else 0.0
+    v = v if v < n_y - 1.0 else n_y - 1.0
+    i = float(int(u))  # u, v >= 0 here: truncation is the floor, and vectorizes
+    j = float(int(v))
+    i = i if i < n_x - 2.0 else n_x - 2.0
+    j = j if j < n_y - 2.0 else n_y - 2.0
+    W[HEIGHTFIELD_CELL.node * LANES + l] = j * n_x + i
+    W[HEIGHTFIELD_CELL.fu * LANES + l] = u - i
+    W[HEIGHTFIELD_CELL.fv * LANES + l] = v - j
+    W[HEIGHTFIELD_CELL.inside_u * LANES + l] = 1.0 if inside_u else 0.0
+    W[HEIGHTFIELD_CELL.inside_v * LANES + l] = 1.0 if inside_v else 0.0
+
+
+@njit(inline="always", **FAST)
+def heightfield_corners(W):
+    """The heights at the corners of every lane's cell (rows HEIGHTFIELD_CELL), read from
+    the grid: the one lane loop with indexed loads, kept apart so it alone runs scalar."""
+    first = GRID_START + len(HEIGHTFIELD)
+    n_x = int(W[GRID_START + HEIGHTFIELD.n_x])
+    for l in range(LANES):
+        node = first + int(W[HEIGHTFIELD_CELL.node * LANES + l])
+        W[HEIGHTFIELD_CELL.h00 * LANES + l] = W[node]
+        W[HEIGHTFIELD_CELL.h10 * LANES + l] = W[node + 1]
+        W[HEIGHTFIELD_CELL.h01 * LANES + l] = W[node + n_x]
+        W[HEIGHTFIELD_CELL.h11 * LANES + l] = W[node + n_x + 1]
+
+
+@njit(inline="always", **FAST)
+def heightfield_cell_distance(W, l, pz):
+    """``heightfield_distance`` of the point whose cell is in rows HEIGHTFIELD_CELL, at
+    height z = pz (in, global, z down)."""
+    fu = W[HEIGHTFIELD_CELL.fu * LANES + l]
+    fv = W[HEIGHTFIELD_CELL.fv * LANES + l]
+    h00 = W[HEIGHTFIELD_CELL.h00 * LANES + l]
+    h10 = W[HEIGHTFIELD_CELL.h10 * LANES + l]
+    h01 = W[HEIGHTFIELD_CELL.h01 * LANES + l]
+    h11 = W[HEIGHTFIELD_CELL.h11 * LANES + l]
+    inv_spacing = W[GRID_START + HEIGHTFIELD.inv_spacing_per_in]
+    h = (1.0 - fv) * ((1.0 - fu) * h00 + fu * h10) + fv * ((1.0 - fu) * h01 + fu * h11)
+    dh_du = (1.0 - fv) * (h10 - h00) + fv * (h11 - h01)
+    dh_dv = (1.0 - fu) * (h01 - h00) + fu * (h11 - h10)
+    dh_dx = dh_du * inv_spacing if W[HEIGHTFIELD_CELL.inside_u * LANES + l] != 0.0 else 0.0
+    dh_dy = dh_dv * inv_spacing if W[HEIGHTFIELD_CELL.inside_v * LANES + l] != 0.0 else 0.0
     inv = 1.0 / math.sqrt(1.0 + dh_dx * dh_dx + dh_dy * dh_dy)
     return -(pz + h) * inv, -dh_dx * inv, -dh_dy * inv, -inv

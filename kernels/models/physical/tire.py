@@ -12,7 +12,7 @@ from ...flags import FAST
 from ...layout import LANES
 from ..thesis.tire import friction_forces
 from .layout import DERIVED, SIDE, P
-from .terrain import heightfield_distance, plank_distance
+from .terrain import heightfield_cell_distance, plank_distance
 
 _TINY_SQ = 1e-24
 """|v|^2 below which a direction is taken as undefined (in^2/s^2 or in^2)."""
@@ -256,8 +256,10 @@ def plank_tire_contact(W, l, side_row, plank, hx, hy, hz, vx, vy, vz):
 
 @njit(inline="always", **FAST)
 def heightfield_tire_contact(W, l, side_row, hx, hy, hz, vx, vy, vz):
-    """Force of the batch's heightfield on one tire: ``surface_tire_contact`` with the
-    heightfield's tangent plane below the hub; zero unless the lane's ground is it."""
-    distance, nx, ny, nz = heightfield_distance(W, hx, hy, hz)
+    """Force of the batch's heightfield on one tire whose cell is in rows
+    HEIGHTFIELD_CELL (``terrain.heightfield_cell``, ``heightfield_corners``):
+    ``surface_tire_contact`` with the heightfield's tangent plane below the hub; zero
+    unless the lane's ground is it."""
+    distance, nx, ny, nz = heightfield_cell_distance(W, l, hz)
     return surface_tire_contact(W, l, side_row, distance, nx, ny, nz,
                                 W[DERIVED.heightfield * LANES + l] != 0.0, vx, vy, vz)
