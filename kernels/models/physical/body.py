@@ -239,7 +239,7 @@ def tire_on_chassis(W, l, tire):
 
 
 @_kernel(inline="always", **FAST)
-def surface_on_tire(W, l, tire, surface):
+def surface_on_tire(W, l, tire, surface, inv_spacing=0.0):
     """Add the force of plank ``surface`` (>= 0) or of the heightfield
     (``HEIGHTFIELD_SURFACE``, its cell below the hub in rows HEIGHTFIELD_CELL) on one
     tire, its moment about G and its axle torque to the tire's rows (after
@@ -247,7 +247,8 @@ def surface_on_tire(W, l, tire, surface):
     gx_, gy_, gz_, hx, hy, hz, vx, vy, vz = hub_motion(W, l, tire)
     row = SIDE_ROWS + SIDE_STRIDE * (tire // 3)
     if surface == HEIGHTFIELD_SURFACE:
-        fx, fy, fz, mx, my, mz, f_nor, in_contact = heightfield_tire_contact(W, l, row, hx, hy, hz, vx, vy, vz)
+        fx, fy, fz, mx, my, mz, f_nor, in_contact = heightfield_tire_contact(W, l, row, hx, hy, hz, vx, vy, vz,
+                                                                             inv_spacing)
     else:
         fx, fy, fz, mx, my, mz, f_nor, in_contact = plank_tire_contact(W, l, row, surface, hx, hy, hz,
                                                                        vx, vy, vz)
@@ -448,13 +449,16 @@ def derivative_block(W):
     for l in range(LANES):
         heightfield |= W[DERIVED.heightfield * LANES + l] != 0.0
     if heightfield:
+        n_x, n_y = W[GRID_START + HEIGHTFIELD.n_x], W[GRID_START + HEIGHTFIELD.n_y]
+        x0, y0 = W[GRID_START + HEIGHTFIELD.x0_in], W[GRID_START + HEIGHTFIELD.y0_in]
+        inv_spacing = W[GRID_START + HEIGHTFIELD.inv_spacing_per_in]
         for tire in range(6):
             for l in range(LANES):
                 _, _, _, hx, hy, _, _, _, _ = hub_motion(W, l, tire)
-                heightfield_cell(W, l, hx, hy)
+                heightfield_cell(W, l, hx, hy, n_x, n_y, x0, y0, inv_spacing)
             heightfield_corners(W)
             for l in range(LANES):
-                surface_on_tire(W, l, tire, HEIGHTFIELD_SURFACE)
+                surface_on_tire(W, l, tire, HEIGHTFIELD_SURFACE, inv_spacing)
         hull_near = False
         top = W[GRID_START + HEIGHTFIELD.max_height_in]
         for l in range(LANES):

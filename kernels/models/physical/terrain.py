@@ -147,15 +147,13 @@ def heightfield_distance(W, px, py, pz):
 
 
 @njit(inline="always", **FAST)
-def heightfield_cell(W, l, x, y):
+def heightfield_cell(W, l, x, y, n_x, n_y, x0, y0, inv_spacing):
     """Find the heightfield cell below (x, y) (in, global) into rows HEIGHTFIELD_CELL (its
-    first node as a float index, the fractions, inside flags; not the heights)."""
-    grid = GRID_START
-    n_x = W[grid + HEIGHTFIELD.n_x]
-    n_y = W[grid + HEIGHTFIELD.n_y]
-    inv_spacing = W[grid + HEIGHTFIELD.inv_spacing_per_in]
-    u = (x - W[grid + HEIGHTFIELD.x0_in]) * inv_spacing
-    v = (y - W[grid + HEIGHTFIELD.y0_in]) * inv_spacing
+    first node as a float index, the fractions, inside flags; not the heights), for the
+    grid's header values (read once, outside the lane loops: a load at a fixed place in
+    W inside them keeps LLVM from vectorizing them)."""
+    u = (x - x0) * inv_spacing
+    v = (y - y0) * inv_spacing
     inside_u = (u > 0.0) & (u < n_x - 1.0)
     inside_v = (v > 0.0) & (v < n_y - 1.0)
     u = u if u > 0.0 else 0.0
@@ -188,16 +186,15 @@ def heightfield_corners(W):
 
 
 @njit(inline="always", **FAST)
-def heightfield_cell_distance(W, l, pz):
+def heightfield_cell_distance(W, l, pz, inv_spacing):
     """``heightfield_distance`` of the point whose cell is in rows HEIGHTFIELD_CELL, at
-    height z = pz (in, global, z down)."""
+    height z = pz (in, global, z down), for the grid's 1 / spacing (1/in)."""
     fu = W[HEIGHTFIELD_CELL.fu * LANES + l]
     fv = W[HEIGHTFIELD_CELL.fv * LANES + l]
     h00 = W[HEIGHTFIELD_CELL.h00 * LANES + l]
     h10 = W[HEIGHTFIELD_CELL.h10 * LANES + l]
     h01 = W[HEIGHTFIELD_CELL.h01 * LANES + l]
     h11 = W[HEIGHTFIELD_CELL.h11 * LANES + l]
-    inv_spacing = W[GRID_START + HEIGHTFIELD.inv_spacing_per_in]
     h = (1.0 - fv) * ((1.0 - fu) * h00 + fu * h10) + fv * ((1.0 - fu) * h01 + fu * h11)
     dh_du = (1.0 - fv) * (h10 - h00) + fv * (h11 - h01)
     dh_dv = (1.0 - fu) * (h01 - h00) + fu * (h11 - h10)

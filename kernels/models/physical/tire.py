@@ -255,11 +255,12 @@ def plank_tire_contact(W, l, side_row, plank, hx, hy, hz, vx, vy, vz):
 
 
 @njit(inline="always", **FAST)
-def heightfield_tire_contact(W, l, side_row, hx, hy, hz, vx, vy, vz):
+def heightfield_tire_contact(W, l, side_row, hx, hy, hz, vx, vy, vz, inv_spacing):
     """Force of the batch's heightfield on one tire whose cell is in rows
-    HEIGHTFIELD_CELL (``terrain.heightfield_cell``, ``heightfield_corners``):
+    HEIGHTFIELD_CELL (``terrain.heightfield_cell``, ``heightfield_corners``), for the
+    grid's 1 / spacing (1/in):
     ``surface_tire_contact`` with the heightfield's tangent plane below the hub; zero
     unless the lane's ground is it."""
-    distance, nx, ny, nz = heightfield_cell_distance(W, l, hz)
+    distance, nx, ny, nz = heightfield_cell_distance(W, l, hz, inv_spacing)
     return surface_tire_contact(W, l, side_row, distance, nx, ny, nz,
                                 W[DERIVED.heightfield * LANES + l] != 0.0, vx, vy, vz)
