@@ -124,6 +124,23 @@ def cpu_model():
     return platform.processor() or platform.machine()
 
 
+def terrain_cost(repeats):
+    """ns per vehicle-step of the physical variant (rk4) on each of ``terrains()``, and the
+    ratio to flat ground."""
+    n_terrain = 512
+    terrain_packs = {name: work_unit(n_terrain, model="physical", terrain=terrain)
+                     for name, terrain in terrains().items()}
+    for name in terrain_packs:  # compile (the heightfield grid is an argument)
+        run_packed(work_unit(1, model="physical", terrain=terrains()[name]), DT_S)
+    best = dict.fromkeys(terrain_packs, math.inf)
+    for _ in range(repeats + 1):
+        for name, packed in terrain_packs.items():
+            seconds, steps = time_kernel(packed, 1, 1)
+            best[name] = min(best[name], seconds / steps * 1e9)
+    return {"batch": n_terrain, "model": "physical", "integrator": "rk4", "threads": 1,
+            "ns_per_vehicle_step": best, "ratio_to_flat": {name: best[name] / best["flat"] for name in best}}
+
+
 def measure(quick):
     batch_sizes = [1, 16, 256] if quick else [1, 16, 64, 256, 1024, 4096, 8192]
     repeats = 1 if quick else 3
@@ -201,20 +218,8 @@ def measure(quick):
                                 "ratio": best["physical"] / best["thesis"]}
 
     # terrain's cost on the physical variant (its default rk4), per vehicle-step, 1 thread,
-    # runs alternating, best of each
-    n_terrain = 64 if quick else 512
-    terrain_packs = {name: work_unit(n_terrain, model="physical", terrain=terrain)
-                     for name, terrain in terrains().items()}
-    for name in terrain_packs:  # compile (the heightfield grid is an argument)
-        run_packed(work_unit(1, model="physical", terrain=terrains()[name]), DT_S)
-    best = dict.fromkeys(terrain_packs, math.inf)
-    for _ in range(repeats + 1):
-        for name, packed in terrain_packs.items():
-            seconds, steps = time_kernel(packed, 1, 1)
-            best[name] = min(best[name], seconds / steps * 1e9)
-    results["terrain_cost"] = {"batch": n_terrain, "model": "physical", "integrator": "rk4", "threads": 1,
-                               "ns_per_vehicle_step": best,
-                               "ratio_to_flat": {name: best[name] / best["flat"] for name in best}}
+    # runs alternating, best of each; not in quick mode (its compile alone takes minutes)
+    results["terrain_cost"] = None if quick else terrain_cost(repeats)
 
     results["machine"] = {
         "cpu_model": cpu_model(),
@@ -260,7 +265,7 @@ def print_table(results, out=sys.stdout):
     print(f"physical / thesis per vehicle-step (Euler, batch {cost['batch']}, 1 thread, best of "
           f"alternating runs): {cost['physical_ns_per_vehicle_step']:.1f} / "
           f"{cost['thesis_ns_per_vehicle_step']:.1f} ns = {cost['ratio']:.2f}", file=out)
-    terrain = results["terrain_cost"]
+    terrain = results["terrain_cost"] or {"batch": "-", "ns_per_vehicle_step": {}, "ratio_to_flat": {}}
     print(f"terrain on the physical variant (rk4, batch {terrain['batch']}, 1 thread, best of alternating "
           f"runs), ns per vehicle-step and x flat: " + ", ".join(
               f"{name} {ns:.1f} ({terrain['ratio_to_flat'][name]:.2f})"
