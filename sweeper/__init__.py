@@ -23,14 +23,16 @@ __all__ = [
 ]
 
 # Sweeps at scale (issue 4): specs, canonical rollout tables, parallel runs, Parquet results.
-from .sweeps.results import RESULT_COLUMNS  # noqa: E402
+from .model.terrain import Heightfield, Plank, Terrain  # noqa: E402
+from .sweeps.results import RESULT_COLUMNS, result_columns  # noqa: E402
 from .sweeps.spec import SweepSpec, read_spec, sweep_spec  # noqa: E402
 from .sweeps.storage import load_results  # noqa: E402
 from .sweeps.sweeping import SweepReport, run_sweep, sweep, sweep_table  # noqa: E402
 from .sweeps.table import rollout_table  # noqa: E402
 
 __all__ += [
-    "RESULT_COLUMNS", "SweepReport", "SweepSpec", "load_results", "read_spec", "rollout_table",
+    "Heightfield", "Plank", "RESULT_COLUMNS", "SweepReport", "SweepSpec", "Terrain", "load_results",
+    "read_spec", "result_columns", "rollout_table",
     "run_sweep", "sweep", "sweep_spec", "sweep_table",
 ]
 

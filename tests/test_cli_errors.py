@@ -156,7 +156,7 @@ def test_simulate_checks_the_peak_throttle_too(capsys):
 
 def test_a_sweep_of_more_than_a_million_rollouts_says_so_before_it_starts(tmp_path, monkeypatch, capsys):
     events = []
-    monkeypatch.setattr(sweep_module, "warm_kernel", lambda: events.append("started"))  # the first step of a run
+    monkeypatch.setattr(sweep_module, "warm_kernel", lambda *pair: events.append("started"))  # the first step of a run
     grid = {"maneuver": ["jturn"], "peak_throttle": [0.5 + k / 1000 for k in range(1000)],
             "tire_stiffness_lbf_per_in": [10.0 + k / 1000 for k in range(1001)]}
     spec = sweep_spec(grid=grid, name="big")

@@ -17,9 +17,11 @@ EPILOG = """examples:
   sweeper run studies/example_sweep.toml --out results/example --jobs 4
   sweeper run studies/example_sweep.toml --out results/example --chunk-size 1024 --quiet
   sweeper run studies/example_sweep.toml --out results/example --backend dask --scheduler tcp://10.0.0.5:8786
+  sweeper run studies/cross_slope_sweep.toml --out results/cross_slope   # physical model, [terrain] section
 
 Running the same spec into the same folder again computes only what is missing
-(after a crash, a kill or Ctrl-C). The spec format is in docs/sweep_spec.md; read the
+(after a crash, a kill or Ctrl-C). The spec chooses the model variant ([sweep] model)
+and the ground ([terrain]). The spec format is in docs/sweep_spec.md; read the
 results with pandas.read_parquet(DIR) or sweeper.load_results(DIR), and see what a
 folder holds with `sweeper info DIR`.
 """

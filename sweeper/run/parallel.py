@@ -29,9 +29,9 @@ import numba
 import numpy as np
 from joblib import Parallel, delayed, parallel_config
 
-from ..model.rollout import PackedBatch
-from ..model.thesis_vehicle import thesis_defaults
-from ..model.vehicle import PARAM_NAMES
+from kernels.models import variant
+
+from ..model.rollout import PackedBatch, resolve_integrator
 from .simulation import run_packed
 
 BACKENDS = ("loky", "dask")
@@ -95,11 +95,11 @@ def local_workers(n_jobs, n_chunks):
 
 
 @contextmanager
-def dask_workers(scheduler):
+def dask_workers(scheduler, model="thesis", integrator=None):
     """Connect to a Dask scheduler (an address, or a distributed.Client) for one sweep.
 
-    Loads the kernel on one worker, then on one worker per other host, so that no two
-    processes sharing a Numba cache build it at once.
+    Loads the kernel of ``model`` and ``integrator`` on one worker, then on one worker
+    per other host, so that no two processes sharing a Numba cache build it at once.
     """
     try:
         import distributed
@@ -119,7 +119,7 @@ def dask_workers(scheduler):
         workers = client.scheduler_info(n_workers=-1)["workers"]
         if not workers:
             raise ValueError(f"the Dask cluster at {client.scheduler.address} has no workers")
-        _warm_cluster(client, workers)
+        _warm_cluster(client, workers, model, integrator)
         n_threads = sum(info["nthreads"] for info in workers.values())
         yield Workers("dask", n_threads, 1, client, f"the Dask cluster at {client.scheduler.address}")
     finally:
@@ -166,29 +166,32 @@ def init_local_worker(parent_pid):
     threading.Thread(target=watch, name="exit-with-parent", daemon=True).start()
 
 
-def warm_kernel():
-    """Compile the batch kernel, or load it from Numba's disk cache, with a 2-step run.
+def warm_kernel(model="thesis", integrator=None):
+    """Compile the batch kernel of ``model`` and ``integrator`` (None: the variant's
+    default), or load it from Numba's disk cache, with a 2-step run.
 
     Run it in the parent before starting workers: several processes building the
     cache at once can race (numba issue 4807), so workers should only load it.
     """
-    defaults = thesis_defaults()
-    params = np.array([[defaults[name] for name in PARAM_NAMES]])
+    entry = variant(model)
+    defaults = entry.defaults()
+    params = np.array([[defaults[name] for name in entry.param_names]])
     times = np.array([[0.0, 0.002]])
     packed = PackedBatch(params, times, np.zeros((1, 2)), np.zeros((1, 2)),
-                         np.array([2], dtype=np.int64), np.zeros(1), np.zeros(1, dtype=np.int64))
+                         np.array([2], dtype=np.int64), np.zeros(1), np.zeros(1, dtype=np.int64),
+                         model=model, integrator=resolve_integrator(model, integrator))
     run_packed(packed, 0.001, 90.0, n_threads=1)
 
 
-def _warm_cluster(client, workers):
+def _warm_cluster(client, workers, model, integrator):
     by_host = {}
     for address, info in workers.items():
         by_host.setdefault(info["host"], address)
     first, *others = list(by_host.values())
     try:
-        client.run(warm_kernel, workers=[first])
+        client.run(warm_kernel, model, integrator, workers=[first])
         if others:
-            client.run(warm_kernel, workers=others)
+            client.run(warm_kernel, model, integrator, workers=others)
     except ModuleNotFoundError as err:
         raise ValueError(f"Dask workers cannot import {err.name!r}: install rollover-sweeper "
                          f"on every worker") from None

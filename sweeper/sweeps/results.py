@@ -1,9 +1,11 @@
 """The fixed column schema of sweep results, and building result tables from kernel output.
 
 Columns, whatever is swept: ``rollout_id``, ``maneuver``, ``peak_throttle``,
-``exit_at``, then every kernel parameter's resolved value (``kernels.layout.PARAM_NAMES``,
-unit-suffixed), then the summary (``sweeper.SUMMARY_COLUMNS``). They are
-documented in ``docs/sweep_spec.md``.
+``exit_at``, ``model``, ``integrator``, ``dt_s``, then every kernel parameter's resolved
+value (the model variant's ``param_names``, unit-suffixed; an option as the position of
+its choice), then the summary (``sweeper.SUMMARY_COLUMNS``). They are documented in
+``docs/sweep_spec.md``. ``RESULT_COLUMNS`` and ``RESULT_SCHEMA`` are the default
+(``thesis``) variant's; ``result_columns(model)`` and ``result_schema(model)`` any one's.
 """
 
 import numpy as np
@@ -11,28 +13,39 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from kernels.layout import EXIT_MODES
+from kernels.models import DEFAULT_MODEL, variant
 
-from ..model.vehicle import PARAM_NAMES
 from ..run.simulation import SUMMARY_COLUMNS, summary_frame
 
-INPUT_COLUMNS = ("rollout_id", "maneuver", "peak_throttle", "exit_at", "model", "integrator", "dt_s",
-                 *PARAM_NAMES)
-RESULT_COLUMNS = INPUT_COLUMNS + tuple(SUMMARY_COLUMNS)
+RUN_COLUMNS = ("rollout_id", "maneuver", "peak_throttle", "exit_at", "model", "integrator", "dt_s")
 STRING_COLUMNS = ("maneuver", "exit_at", "model", "integrator", "status", "first_liftoff_tire",
                   "rest_position")
 
-assert len(set(RESULT_COLUMNS)) == len(RESULT_COLUMNS), "input and summary column names collide"
+
+def input_columns(model=DEFAULT_MODEL):
+    """The input columns of a results table of ``model``: the run's, then its parameters."""
+    return RUN_COLUMNS + tuple(variant(model).param_names)
 
 
-def result_schema():
-    """The Arrow schema of a results table (without metadata)."""
+def result_columns(model=DEFAULT_MODEL):
+    """Every column of a results table of ``model``, in order."""
+    columns = input_columns(model) + tuple(SUMMARY_COLUMNS)
+    if len(set(columns)) != len(columns):
+        raise AssertionError(f"model {model!r}: input and summary column names collide")
+    return columns
+
+
+def result_schema(model=DEFAULT_MODEL):
+    """The Arrow schema of a results table of ``model`` (without metadata)."""
     def arrow_type(name):
         if name == "rollout_id":
             return pa.int64()
         return pa.string() if name in STRING_COLUMNS else pa.float64()
-    return pa.schema([pa.field(name, arrow_type(name), nullable=True) for name in RESULT_COLUMNS])
+    return pa.schema([pa.field(name, arrow_type(name), nullable=True) for name in result_columns(model)])
 
 
+INPUT_COLUMNS = input_columns()
+RESULT_COLUMNS = result_columns()
 RESULT_SCHEMA = result_schema()
 
 
@@ -53,6 +66,7 @@ def results_table(first, packed, maneuver_code, maneuver_names, raw, dt_s):
         Integrator step, s.
     """
     n = len(packed)
+    schema = result_schema(packed.model)
     summary = summary_frame(raw, packed, dt_s)
     arrays = {
         "rollout_id": pa.array(np.arange(first, first + n, dtype=np.int64)),
@@ -63,16 +77,16 @@ def results_table(first, packed, maneuver_code, maneuver_names, raw, dt_s):
         "integrator": pa.array([packed.integrator] * n, pa.string()),
         "dt_s": pa.array(np.full(n, float(dt_s)), pa.float64()),
     }
-    for j, name in enumerate(PARAM_NAMES):
+    for j, name in enumerate(variant(packed.model).param_names):
         arrays[name] = pa.array(np.ascontiguousarray(packed.params[:, j]), pa.float64())
     for name in SUMMARY_COLUMNS:
-        kind = RESULT_SCHEMA.field(name).type
+        kind = schema.field(name).type
         if kind == pa.string():
             # from_pandas: a missing value (None or NaN, by pandas version) becomes null
             arrays[name] = pa.array(summary[name].astype(object), pa.string(), from_pandas=True)
         else:
             arrays[name] = pa.array(summary[name].to_numpy(dtype=np.float64), pa.float64())
-    return pa.Table.from_arrays([arrays[name] for name in RESULT_COLUMNS], schema=RESULT_SCHEMA)
+    return pa.Table.from_arrays([arrays[name] for name in schema.names], schema=schema)
 
 
 def _names(codes, names):
@@ -92,8 +106,10 @@ METADATA_KEY = b"rollover_sweeper"
 def encode_part(table, metadata_json):
     """A results table as the bytes of a Parquet file carrying the sweep's metadata JSON."""
     sink = pa.BufferOutputStream()
+    dictionary = [name for name in table.column_names if name in _DICTIONARY_COLUMNS or (
+        name not in SUMMARY_COLUMNS and name != "rollout_id")]
     pq.write_table(table.replace_schema_metadata({METADATA_KEY: metadata_json}), sink,
-                   compression="zstd", write_page_checksum=True, use_dictionary=_DICTIONARY_COLUMNS)
+                   compression="zstd", write_page_checksum=True, use_dictionary=dictionary)
     return sink.getvalue().to_pybytes()
 
 

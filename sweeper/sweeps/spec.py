@@ -19,12 +19,13 @@ import numpy as np
 import pandas as pd
 
 from kernels.layout import EXIT_MODES
-from kernels.models import DEFAULT_MODEL
+from kernels.models import DEFAULT_MODEL, variant
 
 from ..model.maneuvers import Plan, load_plan
 from ..model.rollout import Rollout, check_run_settings, resolve_integrator
+from ..model.terrain import FLAT, Terrain, resolve_terrain, terrain_from_dict
 from ..model.thesis_vehicle import THESIS_DT_S
-from ..model.vehicle import PARAM_NAMES, vehicle_parameters
+from ..model.vehicle import PARAMETER_ALIASES, vehicle_parameters
 from ..run.simulation import DEFAULT_OVERTURN_ROLL_DEG
 
 ROLLOUT_FIELDS = ("maneuver", "peak_throttle", "exit_at")
@@ -34,7 +35,7 @@ SETTINGS_KEYS = ("name", "description", "model", "integrator", "dt_s", "overturn
                  "chunk_size")
 PLAN_KEYS = ("name", "times_s", "left", "right", "description")
 ROLLOUTS_KEYS = ("csv", "rows")
-TOP_LEVEL_KEYS = ("sweep", "plans", "grid", "rollouts")
+TOP_LEVEL_KEYS = ("sweep", "plans", "terrain", "grid", "rollouts")
 
 PEAK_THROTTLE_WARN_ABOVE = 2.0
 """A peak throttle above this is run, with an InputWarning.
@@ -87,11 +88,15 @@ class SweepSpec:
     tables : tuple of pandas.DataFrame
         Explicit rollouts, one per row: columns "maneuver", "peak_throttle", optionally
         "exit_at", and vehicle parameters. Every cell must hold a value; a parameter a
-        table has no column for keeps its thesis value.
+        table has no column for keeps its base value (the variant's default, or the
+        terrain's).
     plans : tuple of Plan
         Throttle plans defined by the spec, referred to by name.
     model : str
         Registered model variant every rollout runs (``kernels.models.VARIANTS``).
+    terrain : sweeper.model.terrain.Terrain
+        The ground of every rollout; it sets the variant's ``terrain_*`` parameters
+        (and ``ground_slope_deg``), which grid axes and table columns may override.
     integrator : str or None
         Registered integrator (``kernels.integrators.INTEGRATORS``); None: the variant's default.
     dt_s : float
@@ -111,6 +116,7 @@ class SweepSpec:
     tables: tuple = ()
     plans: tuple = ()
     model: str = DEFAULT_MODEL
+    terrain: object = FLAT
     integrator: str = None
     dt_s: float = THESIS_DT_S
     overturn_roll_deg: float = DEFAULT_OVERTURN_ROLL_DEG
@@ -148,6 +154,7 @@ class SweepSpec:
             "name": self.name,
             "description": self.description,
             "model": self.model,
+            "terrain": self.terrain.to_dict(),
             "integrator": self.integrator,
             "dt_s": self.dt_s,
             "overturn_roll_deg": self.overturn_roll_deg,
@@ -166,8 +173,8 @@ def plan_to_dict(plan):
             "description": plan.description}
 
 
-def sweep_spec(rollouts=None, grid=None, *, plans=(), model=DEFAULT_MODEL, integrator=None,
-               dt_s=THESIS_DT_S,
+def sweep_spec(rollouts=None, grid=None, *, plans=(), model=DEFAULT_MODEL, terrain=None,
+               integrator=None, dt_s=THESIS_DT_S,
                overturn_roll_deg=DEFAULT_OVERTURN_ROLL_DEG, exit_at="never", chunk_size=None,
                name="sweep", description=""):
     """Build a SweepSpec from Python objects.
@@ -184,8 +191,15 @@ def sweep_spec(rollouts=None, grid=None, *, plans=(), model=DEFAULT_MODEL, integ
         "maneuver" values are plan names or Plans.
     plans : sequence of Plan
         Plans that ``rollouts`` and ``grid`` refer to by name.
+    model : str
+        Model variant (``kernels.models.VARIANTS``).
+    terrain : Terrain, dict or str, optional
+        The ground of every rollout (``sweeper.model.terrain``; a dict as a spec's
+        ``[terrain]``, a string as ``--terrain``); None: flat.
+    integrator : str, optional
+        Integrator (None: the variant's default).
     dt_s : float
-        Euler step, s.
+        Integrator step, s.
     overturn_roll_deg : float
         |roll| that counts as overturned, deg.
     exit_at : str
@@ -198,6 +212,7 @@ def sweep_spec(rollouts=None, grid=None, *, plans=(), model=DEFAULT_MODEL, integ
     registry = _PlanRegistry()
     for plan in plans:
         registry.add(plan, "plans")
+    ground = resolve_terrain(terrain)
     spec_grid = _grid_from_python(grid or {}, registry)
     tables, sources = (), ()
     if rollouts is not None:
@@ -205,10 +220,12 @@ def sweep_spec(rollouts=None, grid=None, *, plans=(), model=DEFAULT_MODEL, integ
             tables = (_frame_with_plan_names(rollouts, registry),)
             sources = ({"kind": "table", "n_rows": len(tables[0])},)
         else:
-            tables = (_records_frame(list(rollouts), registry, "rollout", exit_at),)
+            _check_model(model)
+            _check_terrain(ground, model)
+            tables = (_records_frame(list(rollouts), registry, "rollout", exit_at, model, ground),)
             sources = ({"kind": "records", "n_rows": len(tables[0])},)
     spec = SweepSpec(grid=spec_grid, tables=tables, plans=registry.plans(), model=model,
-                     integrator=integrator, dt_s=dt_s,
+                     terrain=ground, integrator=integrator, dt_s=dt_s,
                      overturn_roll_deg=overturn_roll_deg, exit_at=exit_at, chunk_size=chunk_size,
                      name=name, description=description, sources=sources)
     check_settings(spec)
@@ -226,8 +243,8 @@ def check_settings(spec):
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise ValueError(f"{setting} must be a number, got {value!r}")
     check_run_settings(spec.dt_s, spec.overturn_roll_deg)
-    if not isinstance(spec.model, str):
-        raise ValueError(f"setting 'model' must be a model variant's name, got {spec.model!r}")
+    _check_model(spec.model)
+    _check_terrain(spec.terrain, spec.model)
     if spec.integrator is not None and not isinstance(spec.integrator, str):
         raise ValueError(f"setting 'integrator' must be an integrator's name, got {spec.integrator!r}")
     resolve_integrator(spec.model, spec.integrator)
@@ -236,6 +253,22 @@ def check_settings(spec):
     size = spec.chunk_size
     if size is not None and (isinstance(size, bool) or not isinstance(size, (int, np.integer)) or size < 1):
         raise ValueError(f"chunk_size must be an integer >= 1, got {size!r}")
+
+
+def _check_model(model):
+    if not isinstance(model, str):
+        raise ValueError(f"setting 'model' must be a model variant's name, got {model!r}")
+    variant(model)  # ValueError naming the registered variants
+
+
+def _check_terrain(terrain, model):
+    """ValueError, in one line, unless ``model`` can run on ``terrain``."""
+    if not isinstance(terrain, Terrain):
+        raise ValueError(f"terrain must be a sweeper.model.terrain.Terrain, got {terrain!r}")
+    try:
+        terrain.parameters(model)
+    except ValueError as error:
+        raise ValueError(f"[terrain]: {error}") from None
 
 
 def read_spec(path):
@@ -276,14 +309,19 @@ def spec_from_document(document, base_dir=Path("."), spec_file=None, spec_sha256
         if isinstance(entry, dict) and "file" in entry:
             entry = _plan_from_file(entry, base_dir, where)
         registry.add(entry, where)
+    model = settings.get("model", DEFAULT_MODEL)
+    _check_model(model)
+    terrain = FLAT
+    if "terrain" in document:
+        terrain = terrain_from_dict(document["terrain"], "[terrain]", base_dir)
+    _check_terrain(terrain, model)
     grid = _table(document, "grid", "[grid]")
     spec_grid = _grid_from_python(grid, registry)
     exit_at = settings.get("exit_at", "never")
     tables, sources = _rows_from_document(_table(document, "rollouts", "[rollouts]"), registry,
-                                        base_dir, exit_at)
+                                        base_dir, exit_at, model, terrain)
     spec = SweepSpec(
-        grid=spec_grid, tables=tables, plans=registry.plans(),
-        model=settings.get("model", DEFAULT_MODEL),
+        grid=spec_grid, tables=tables, plans=registry.plans(), model=model, terrain=terrain,
         integrator=settings.get("integrator"),
         dt_s=settings.get("dt_s", THESIS_DT_S),
         overturn_roll_deg=settings.get("overturn_roll_deg", DEFAULT_OVERTURN_ROLL_DEG),
@@ -295,7 +333,7 @@ def spec_from_document(document, base_dir=Path("."), spec_file=None, spec_sha256
     return spec
 
 
-def _rows_from_document(rollouts, registry, base_dir, default_exit_at):
+def _rows_from_document(rollouts, registry, base_dir, default_exit_at, model, terrain):
     _check_keys(rollouts, ROLLOUTS_KEYS, "[rollouts]")
     frames, sources = [], []
     if "csv" in rollouts:
@@ -317,7 +355,7 @@ def _rows_from_document(rollouts, registry, base_dir, default_exit_at):
         records = rollouts["rows"]
         if not isinstance(records, list) or not all(isinstance(r, dict) for r in records):
             raise ValueError("[rollouts] rows must be an array of tables")
-        frame = _records_frame(records, registry, "[rollouts] rows entry", default_exit_at)
+        frame = _records_frame(records, registry, "[rollouts] rows entry", default_exit_at, model, terrain)
         named = [{key: (value["name"] if isinstance(value, dict) else value)
                   for key, value in record.items()} for record in records]
         frames.append(frame)
@@ -325,12 +363,23 @@ def _rows_from_document(rollouts, registry, base_dir, default_exit_at):
     return tuple(frames), tuple(sources)
 
 
-def _records_frame(records, registry, label, default_exit_at):
-    """Rollouts given one by one (Rollout or dict) -> a frame with every column filled."""
-    rows = []
+def _records_frame(records, registry, label, default_exit_at, model, terrain):
+    """Rollouts given one by one (Rollout or dict) -> a frame with every column filled.
+
+    A parameter given by some records only is filled, in the others, with its base value
+    (the variant's default, or the terrain's); aliases become the parameter they set.
+    """
+    ground = terrain.parameters(model)
+    rows, given = [], {}
     for i, record in enumerate(records):
         where = f"{label} {i}"
         if isinstance(record, Rollout):
+            if record.model != model:
+                raise ValueError(f"{where}: a Rollout of model {record.model!r} in a sweep of model "
+                                 f"{model!r} (the sweep's model runs every rollout)")
+            if record.terrain is not None and resolve_terrain(record.terrain) != terrain:
+                raise ValueError(f"{where}: a Rollout with its own terrain; a sweep has one terrain, "
+                                 f"given to sweep_spec(terrain=...) or the spec's [terrain]")
             record = {"maneuver": record.maneuver, "peak_throttle": record.peak_throttle,
                       "exit_at": record.exit_at, **record.overrides}
         if not isinstance(record, dict):
@@ -342,11 +391,13 @@ def _records_frame(records, registry, label, default_exit_at):
         for key, value in overrides.items():
             if isinstance(value, bool):
                 raise ValueError(f"parameter {key!r} must be a number, got {value!r} ({where})")
-        params = vehicle_parameters(overrides, where)
+        params = vehicle_parameters({**ground, **overrides}, where, model)
+        for key in overrides:
+            given.setdefault(PARAMETER_ALIASES[key][0] if key in PARAMETER_ALIASES else key, None)
         rows.append({"maneuver": registry.name_of(record["maneuver"], where),
                      "peak_throttle": record["peak_throttle"],
                      "exit_at": record.get("exit_at", default_exit_at), **params})
-    return pd.DataFrame(rows, columns=["maneuver", "peak_throttle", "exit_at", *PARAM_NAMES])
+    return pd.DataFrame(rows, columns=["maneuver", "peak_throttle", "exit_at", *given])
 
 
 def _frame_with_plan_names(frame, registry):

@@ -39,9 +39,9 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 import kernels
+from kernels.models import DEFAULT_MODEL, variant
 
-from ..model.thesis_vehicle import thesis_defaults
-from .results import METADATA_KEY, RESULT_COLUMNS, RESULT_SCHEMA, results_frame
+from .results import METADATA_KEY, result_columns, result_schema, results_frame
 
 FORMAT = "rollover-sweeper-results/1"
 MANIFEST = "_sweep.json"
@@ -73,7 +73,7 @@ def sweep_metadata(spec, table):
     """The metadata stored with a sweep's results (a JSON-ready dict).
 
     Holds the spec, its hash (``RolloutTable.digest``), the number of rollouts, the
-    column names, the thesis vehicle defaults, the model variant, integrator, dt and
+    column names, the model variant's vehicle defaults, the variant, integrator, dt and
     overturn threshold, the package and library versions, the kernel sources digest
     and, when the package runs from a git checkout, the commit.
     """
@@ -84,8 +84,9 @@ def sweep_metadata(spec, table):
         "spec": spec.to_dict(),
         "plans": {name: {"times_s": list(map(float, p.times_s)), "left": list(map(float, p.left)),
                          "right": list(map(float, p.right))} for name, p in table.plans.items()},
-        "columns": list(RESULT_COLUMNS),
-        "vehicle_defaults": thesis_defaults(),
+        "columns": list(result_columns(table.model)),
+        "vehicle_defaults": variant(table.model).defaults(),
+        "option_choices": {p.name: list(p.choices) for p in variant(table.model).parameters if p.choices},
         "model_variant": table.model,
         "integrator": table.integrator,
         "dt_s": table.dt_s,
@@ -198,10 +199,11 @@ def _checksum_line(name, sha256):
     return f"{sha256}  {name}\n"
 
 
-def check_part(path, first, stop, spec_hash, kernel_digest, sha256=None):
+def check_part(path, first, stop, spec_hash, kernel_digest, sha256=None, model=DEFAULT_MODEL):
     """None if the part at ``path`` is complete, intact and belongs to the sweep; else the problem.
 
-    ``sha256`` is the checksum recorded when the part was written (None: none recorded).
+    ``sha256`` is the checksum recorded when the part was written (None: none recorded);
+    ``model`` is the sweep's model variant, whose results schema the part must have.
     """
     try:
         parquet = pq.ParquetFile(path, page_checksum_verification=True)
@@ -211,7 +213,7 @@ def check_part(path, first, stop, spec_hash, kernel_digest, sha256=None):
         return f"unreadable footer ({err})"
     if rows != stop - first:
         return f"holds {rows} rows, its name says {stop - first}"
-    if not schema.remove_metadata().equals(RESULT_SCHEMA):
+    if not schema.remove_metadata().equals(result_schema(model)):
         return "its columns are not the results schema"
     try:
         meta = json.loads((schema.metadata or {}).get(METADATA_KEY, b"{}"))
@@ -281,7 +283,8 @@ def scan_folder(path, metadata=None):
         else:
             part.sha256 = checksums.get(part.path.name)
             part.problem = check_part(part.path, part.first, part.stop, reference["spec_hash"],
-                                      reference["kernel_sources_digest"], part.sha256)
+                                      reference["kernel_sources_digest"], part.sha256,
+                                      reference.get("model_variant", DEFAULT_MODEL))
         if part.problem is None:
             scan.parts.append(part)
             end = part.stop
@@ -498,7 +501,8 @@ def load_results(path, allow_partial=False):
             f"{path} holds {scan.n_done} of {n_rollouts} rollouts ({len(scan.damaged)} damaged parts); "
             f"run the same spec again to finish it, or pass allow_partial=True")
     tables = [pq.read_table(part.path).replace_schema_metadata(None) for part in scan.parts]
-    table = pa.concat_tables(tables) if tables else RESULT_SCHEMA.empty_table()
+    empty = result_schema(scan.metadata.get("model_variant", DEFAULT_MODEL)).empty_table()
+    table = pa.concat_tables(tables) if tables else empty
     return results_frame(table), scan.metadata
 
 

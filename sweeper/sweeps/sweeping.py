@@ -32,7 +32,7 @@ from ..run.parallel import BACKENDS, WorkersLost, dask_workers, local_workers, m
 from ..run.progress import SweepProgress, progress_enabled
 from ..run.simulation import DEFAULT_OVERTURN_ROLL_DEG
 from .chunks import ChunkFailed, ChunkTask, compute_chunk
-from .results import RESULT_SCHEMA, decode_part, results_frame
+from .results import decode_part, result_schema, results_frame
 from .spec import sweep_spec
 from .storage import SweepFolder, load_results, metadata_json, missing_ranges, sweep_metadata
 from .table import rollout_table
@@ -91,7 +91,8 @@ class SweepReport:
         return self.n_computed / self.compute_s if self.compute_s > 0 else float("nan")
 
 
-def sweep(rollouts=None, grid=None, *, plans=(), model="thesis", integrator=None, dt_s=THESIS_DT_S,
+def sweep(rollouts=None, grid=None, *, plans=(), model="thesis", terrain=None, integrator=None,
+          dt_s=THESIS_DT_S,
           overturn_roll_deg=DEFAULT_OVERTURN_ROLL_DEG, exit_at="never", chunk_size=None,
           name="sweep", description="", out=None, n_jobs=None, backend="loky", scheduler=None,
           progress=None, overwrite=False):
@@ -108,8 +109,14 @@ def sweep(rollouts=None, grid=None, *, plans=(), model="thesis", integrator=None
         "peak_throttle" required).
     plans : sequence of Plan
         Plans referred to by name.
+    model : str
+        Model variant (``kernels.models.VARIANTS``).
+    terrain : Terrain, dict or str, optional
+        The ground of every rollout (see ``sweep_spec``); None: flat.
+    integrator : str, optional
+        Integrator (None: the variant's default).
     dt_s : float
-        Euler step, s.
+        Integrator step, s.
     overturn_roll_deg : float
         |roll| that counts as overturned, deg.
     exit_at : str
@@ -134,10 +141,11 @@ def sweep(rollouts=None, grid=None, *, plans=(), model="thesis", integrator=None
     Returns
     -------
     pandas.DataFrame
-        Columns ``sweeper.RESULT_COLUMNS``, sorted by ``rollout_id`` (canonical
+        Columns ``sweeper.result_columns(model)``, sorted by ``rollout_id`` (canonical
         order, see ``sweeper.sweeps.table``).
     """
-    spec = sweep_spec(rollouts, grid, plans=plans, model=model, integrator=integrator, dt_s=dt_s,
+    spec = sweep_spec(rollouts, grid, plans=plans, model=model, terrain=terrain, integrator=integrator,
+                      dt_s=dt_s,
                       overturn_roll_deg=overturn_roll_deg,
                       exit_at=exit_at, chunk_size=chunk_size, name=name, description=description)
     options = dict(n_jobs=n_jobs, backend=backend, scheduler=scheduler, progress=progress)
@@ -176,8 +184,8 @@ def run_sweep(spec, out, *, n_jobs=None, backend="loky", scheduler=None, progres
     _check_backend(backend, n_jobs, scheduler)
     _announce_size(spec, table, notify, progress)
     metadata = sweep_metadata(spec, table)
-    warm_kernel()
-    with _parallelism(backend, n_jobs, scheduler) as workers, \
+    warm_kernel(table.model, table.integrator)
+    with _parallelism(backend, n_jobs, scheduler, table.model, table.integrator) as workers, \
             SweepFolder(out, metadata, overwrite) as folder:
         scan = folder.scan
         size = _chunk_size(spec, table.n_rollouts, workers.n_workers * workers.n_threads)
@@ -207,9 +215,9 @@ def sweep_table(spec, *, n_jobs=None, backend="loky", scheduler=None, progress=N
     _check_backend(backend, n_jobs, scheduler)
     _announce_size(spec, table, notify, progress)
     metadata = sweep_metadata(spec, table)
-    warm_kernel()
+    warm_kernel(table.model, table.integrator)
     results = {}
-    with _parallelism(backend, n_jobs, scheduler) as workers:
+    with _parallelism(backend, n_jobs, scheduler, table.model, table.integrator) as workers:
         size = _chunk_size(spec, table.n_rollouts, workers.n_workers * workers.n_threads)
         ranges = chunk_ranges([(0, table.n_rollouts)], size)
         workers = _fit(workers, n_jobs, len(ranges))
@@ -218,7 +226,7 @@ def sweep_table(spec, *, n_jobs=None, backend="loky", scheduler=None, progress=N
                      lambda result: results.__setitem__(result.first, result.parquet),
                      bar, saved="nothing was saved (no output folder)")
     ordered = [decode_part(results.pop(first)) for first in sorted(results)]
-    return results_frame(pa.concat_tables(ordered) if ordered else RESULT_SCHEMA.empty_table())
+    return results_frame(pa.concat_tables(ordered) if ordered else result_schema(table.model).empty_table())
 
 
 def _announce_size(spec, table, notify, progress):
@@ -270,9 +278,10 @@ def _check_backend(backend, n_jobs, scheduler):
 
 
 @contextmanager
-def _parallelism(backend, n_jobs, scheduler):
+def _parallelism(backend, n_jobs, scheduler, model="thesis", integrator=None):
+    """Local workers, or a Dask cluster's with the kernel of ``model`` and ``integrator`` loaded."""
     if backend == "dask":
-        with dask_workers(scheduler) as workers:
+        with dask_workers(scheduler, model, integrator) as workers:
             yield workers
     else:
         yield local_workers(n_jobs, n_chunks=2**62)
