@@ -128,8 +128,11 @@ def attitude_and_rates(W, l, wx, wy, wz):
     return a11, a12, a13, a21, a22, a23, a31, a32, a33
 
 @_kernel(inline="always", **FAST)
-def kinematics(W, l):
-    """A, A skew(w), and each side's axle, wheel angular velocity and tire shape."""
+def kinematics(W, l, plane=True):
+    """A, A skew(w), and each side's axle, wheel angular velocity and, with ``plane`` (a
+    constant; not in a block whose every lane drives on the heightfield, whose tires
+    take their shape at each tire's own normal), its tire shape and rim-stop arm on the
+    plane."""
     wx, wy, wz = W[WX * LANES + l], W[(WX + 1) * LANES + l], W[(WX + 2) * LANES + l]
     a11, a12, a13, a21, a22, a23, a31, a32, a33 = attitude_and_rates(W, l, wx, wy, wz)
     W[ATTITUDE_RATE.d11 * LANES + l] = a12 * wz + a13 * -wy
@@ -160,7 +163,6 @@ def kinematics(W, l):
         swx = wgx + thd * ux
         swy = wgy + thd * uy
         swz = wgz + thd * uz
-        ox, oy, oz, extent = side_shape(ux, uy, uz, dx, dy, dz, radius, half_width, torus, disc)
         row = SIDE_ROWS + SIDE_STRIDE * side
         W[(row + SIDE.axle_x) * LANES + l] = ux
         W[(row + SIDE.axle_y) * LANES + l] = uy
@@ -170,6 +172,9 @@ def kinematics(W, l):
         W[(row + SIDE.wheel_wz) * LANES + l] = swz
         W[(row + SIDE.spinning) * LANES + l] = (
             1.0 if swx * swx + swy * swy + swz * swz > threshold_sq else 0.0)
+        if not plane:
+            continue
+        ox, oy, oz, extent = side_shape(ux, uy, uz, dx, dy, dz, radius, half_width, torus, disc)
         W[(row + SIDE.offset_x) * LANES + l] = ox
         W[(row + SIDE.offset_y) * LANES + l] = oy
         W[(row + SIDE.offset_z) * LANES + l] = oz
@@ -239,11 +244,13 @@ def tire_on_chassis(W, l, tire):
 
 
 @_kernel(inline="always", **FAST)
-def surface_on_tire(W, l, tire, surface, inv_spacing=0.0):
+def surface_on_tire(W, l, tire, surface, inv_spacing=0.0, only=False):
     """Add the force of plank ``surface`` (>= 0) or of the heightfield
     (``HEIGHTFIELD_SURFACE``, its cell below the hub in rows HEIGHTFIELD_CELL) on one
     tire, its moment about G and its axle torque to the tire's rows (after
-    ``tire_on_chassis``)."""
+    ``tire_on_chassis``); with ``only`` (a constant), write them instead: the surface is
+    the tire's whole ground (a block whose every lane drives on the heightfield, where
+    ``tire_on_chassis``'s plane would give exactly 0)."""
     gx_, gy_, gz_, hx, hy, hz, vx, vy, vz = hub_motion(W, l, tire)
     row = SIDE_ROWS + SIDE_STRIDE * (tire // 3)
     if surface == HEIGHTFIELD_SURFACE:
@@ -253,18 +260,29 @@ def surface_on_tire(W, l, tire, surface, inv_spacing=0.0):
         fx, fy, fz, mx, my, mz, f_nor, in_contact = plank_tire_contact(W, l, row, surface, hx, hy, hz,
                                                                        vx, vy, vz)
     out = TIRE_ROWS + TIRE_STRIDE * tire
-    W[(out + TIRE_OUTPUT.fx_lbf) * LANES + l] += fx
-    W[(out + TIRE_OUTPUT.fy_lbf) * LANES + l] += fy
-    W[(out + TIRE_OUTPUT.fz_lbf) * LANES + l] += fz
-    W[(out + TIRE_OUTPUT.mx_g_in_lbf) * LANES + l] += (gy_ * fz - gz_ * fy) + mx
-    W[(out + TIRE_OUTPUT.my_g_in_lbf) * LANES + l] += (gz_ * fx - gx_ * fz) + my
-    W[(out + TIRE_OUTPUT.mz_g_in_lbf) * LANES + l] += (gx_ * fy - gy_ * fx) + mz
-    W[(out + TIRE_OUTPUT.axle_torque_in_lbf) * LANES + l] += (
-        W[(row + SIDE.axle_x) * LANES + l] * mx + W[(row + SIDE.axle_y) * LANES + l] * my
-        + W[(row + SIDE.axle_z) * LANES + l] * mz)
-    W[(OUTPUT.normal_force_LF_lbf + tire) * LANES + l] += f_nor
-    touching = in_contact | (W[(OUTPUT.contact_LF + tire) * LANES + l] != 0.0)
-    W[(OUTPUT.contact_LF + tire) * LANES + l] = 1.0 if touching else 0.0
+    torque = (W[(row + SIDE.axle_x) * LANES + l] * mx + W[(row + SIDE.axle_y) * LANES + l] * my
+              + W[(row + SIDE.axle_z) * LANES + l] * mz)
+    if only:
+        W[(out + TIRE_OUTPUT.fx_lbf) * LANES + l] = fx
+        W[(out + TIRE_OUTPUT.fy_lbf) * LANES + l] = fy
+        W[(out + TIRE_OUTPUT.fz_lbf) * LANES + l] = fz
+        W[(out + TIRE_OUTPUT.mx_g_in_lbf) * LANES + l] = (gy_ * fz - gz_ * fy) + mx
+        W[(out + TIRE_OUTPUT.my_g_in_lbf) * LANES + l] = (gz_ * fx - gx_ * fz) + my
+        W[(out + TIRE_OUTPUT.mz_g_in_lbf) * LANES + l] = (gx_ * fy - gy_ * fx) + mz
+        W[(out + TIRE_OUTPUT.axle_torque_in_lbf) * LANES + l] = torque
+        W[(OUTPUT.normal_force_LF_lbf + tire) * LANES + l] = f_nor
+        W[(OUTPUT.contact_LF + tire) * LANES + l] = 1.0 if in_contact else 0.0
+    else:
+        W[(out + TIRE_OUTPUT.fx_lbf) * LANES + l] += fx
+        W[(out + TIRE_OUTPUT.fy_lbf) * LANES + l] += fy
+        W[(out + TIRE_OUTPUT.fz_lbf) * LANES + l] += fz
+        W[(out + TIRE_OUTPUT.mx_g_in_lbf) * LANES + l] += (gy_ * fz - gz_ * fy) + mx
+        W[(out + TIRE_OUTPUT.my_g_in_lbf) * LANES + l] += (gz_ * fx - gx_ * fz) + my
+        W[(out + TIRE_OUTPUT.mz_g_in_lbf) * LANES + l] += (gx_ * fy - gy_ * fx) + mz
+        W[(out + TIRE_OUTPUT.axle_torque_in_lbf) * LANES + l] += torque
+        W[(OUTPUT.normal_force_LF_lbf + tire) * LANES + l] += f_nor
+        touching = in_contact | (W[(OUTPUT.contact_LF + tire) * LANES + l] != 0.0)
+        W[(OUTPUT.contact_LF + tire) * LANES + l] = 1.0 if touching else 0.0
 
 
 @_kernel(inline="always", **FAST)
@@ -427,27 +445,38 @@ def derivative_block(W):
     s), into the rate rows, and the OUTPUT rows the event rules read."""
     tilt_plane(W)
     euler_trig(W)
+    # the heightfield: only in blocks where some lane drives on it; the plane only in
+    # blocks where some lane does not (it gives a heightfield lane's tires and hull 0)
+    heightfield = False
+    plane = False
     for l in range(LANES):
-        kinematics(W, l)
-    for tire in range(6):
+        on_heightfield = W[DERIVED.heightfield * LANES + l] != 0.0
+        heightfield |= on_heightfield
+        plane |= not on_heightfield
+    if plane:
         for l in range(LANES):
-            tire_on_chassis(W, l, tire)
+            kinematics(W, l)
+    else:
+        for l in range(LANES):
+            kinematics(W, l, False)
+    if plane:
+        for tire in range(6):
+            for l in range(LANES):
+                tire_on_chassis(W, l, tire)
     touching = False
     for l in range(LANES):
-        height = lowest_corner_height(W, l, W[Y.x_in * LANES + l], W[Y.y_in * LANES + l],
-                                      W[Y.z_in * LANES + l], W[DERIVED.normal_x * LANES + l],
-                                      W[DERIVED.normal_y * LANES + l], W[DERIVED.normal_z * LANES + l])
-        touching |= (W[DERIVED.hull_contact * LANES + l] != 0.0) & (height < 0.0)
         for row in HULL:
             W[row * LANES + l] = 0.0
+    if plane:
+        for l in range(LANES):
+            height = lowest_corner_height(W, l, W[Y.x_in * LANES + l], W[Y.y_in * LANES + l],
+                                          W[Y.z_in * LANES + l], W[DERIVED.normal_x * LANES + l],
+                                          W[DERIVED.normal_y * LANES + l], W[DERIVED.normal_z * LANES + l])
+            touching |= (W[DERIVED.hull_contact * LANES + l] != 0.0) & (height < 0.0)
     if touching:  # the hull's forces only in blocks where some lane's hull meets the ground
         for l in range(LANES):
             hull_forces(W, l, -1, W[Y.x_in * LANES + l], W[Y.y_in * LANES + l], W[Y.z_in * LANES + l],
                         W[XD * LANES + l], W[(XD + 1) * LANES + l], W[(XD + 2) * LANES + l])
-    # the heightfield: only in blocks where some lane drives on it
-    heightfield = False
-    for l in range(LANES):
-        heightfield |= W[DERIVED.heightfield * LANES + l] != 0.0
     if heightfield:
         n_x, n_y = W[GRID_START + HEIGHTFIELD.n_x], W[GRID_START + HEIGHTFIELD.n_y]
         x0, y0 = W[GRID_START + HEIGHTFIELD.x0_in], W[GRID_START + HEIGHTFIELD.y0_in]
@@ -457,8 +486,12 @@ def derivative_block(W):
                 _, _, _, hx, hy, _, _, _, _ = hub_motion(W, l, tire)
                 heightfield_cell(W, l, hx, hy, n_x, n_y, x0, y0, inv_spacing)
             heightfield_corners(W)
-            for l in range(LANES):
-                surface_on_tire(W, l, tire, HEIGHTFIELD_SURFACE, inv_spacing)
+            if plane:
+                for l in range(LANES):
+                    surface_on_tire(W, l, tire, HEIGHTFIELD_SURFACE, inv_spacing)
+            else:  # the tires' only ground: their rows written, not added to
+                for l in range(LANES):
+                    surface_on_tire(W, l, tire, HEIGHTFIELD_SURFACE, inv_spacing, True)
         hull_near = False
         top = W[GRID_START + HEIGHTFIELD.max_height_in]
         for l in range(LANES):

@@ -102,39 +102,54 @@ def plank_near(W, l, plank, px, py, pz, reach):
 
 
 @njit(inline="always", **FAST)
-def heightfield_sample(W, x, y):
-    """Height (in, up) of the batch's heightfield at (x, y) (in, global) and its slopes
-    dh/dx, dh/dy: bilinear in the grid's cell, the edge's values beyond the grid (flat
-    there). The grid lies in the work array after the lane rows (``HEIGHTFIELD``)."""
-    grid = GRID_START
-    n_x = W[grid + HEIGHTFIELD.n_x]
-    n_y = W[grid + HEIGHTFIELD.n_y]
-    inv_spacing = W[grid + HEIGHTFIELD.inv_spacing_per_in]
-    u = (x - W[grid + HEIGHTFIELD.x0_in]) * inv_spacing
-    v = (y - W[grid + HEIGHTFIELD.y0_in]) * inv_spacing
+def grid_cell(x, y, n_x, n_y, x0, y0, inv_spacing):
+    """The heightfield cell below (x, y) (in, global) for the grid's header values: its
+    first node's index (a float, j n_x + i), the point's fractions fu, fv across it, and
+    whether it is inside the grid along x and along y (beyond the grid it is the edge's
+    cell, the fractions clamped to it)."""
+    u = (x - x0) * inv_spacing
+    v = (y - y0) * inv_spacing
     inside_u = (u > 0.0) & (u < n_x - 1.0)
     inside_v = (v > 0.0) & (v < n_y - 1.0)
     u = u if u > 0.0 else 0.0
     u = u if u < n_x - 1.0 else n_x - 1.0
     v = v if v > 0.0 else 0.0
     v = v if v < n_y - 1.0 else n_y - 1.0
-    i = float(int(u))  # u, v >= 0 here: truncation is the floor
+    i = float(int(u))  # u, v >= 0 here: truncation is the floor, and vectorizes
     j = float(int(v))
     i = i if i < n_x - 2.0 else n_x - 2.0
     j = j if j < n_y - 2.0 else n_y - 2.0
-    fu = u - i
-    fv = v - j
-    first = grid + len(HEIGHTFIELD) + int(j) * int(n_x) + int(i)
-    h00 = W[first]
-    h10 = W[first + 1]
-    h01 = W[first + int(n_x)]
-    h11 = W[first + int(n_x) + 1]
+    return j * n_x + i, u - i, v - j, inside_u, inside_v
+
+
+@njit(inline="always", **FAST)
+def bilinear(fu, fv, h00, h10, h01, h11, inside_u, inside_v, inv_spacing):
+    """Height (in, up) at the fractions fu, fv across a cell with corner heights h00,
+    h10, h01, h11 and its slopes dh/dx, dh/dy (0 along an axis the point is beyond the
+    grid on), for the grid's 1 / spacing (1/in)."""
     h = (1.0 - fv) * ((1.0 - fu) * h00 + fu * h10) + fv * ((1.0 - fu) * h01 + fu * h11)
     dh_du = (1.0 - fv) * (h10 - h00) + fv * (h11 - h01)
     dh_dv = (1.0 - fu) * (h01 - h00) + fu * (h11 - h10)
     dh_dx = dh_du * inv_spacing if inside_u else 0.0
     dh_dy = dh_dv * inv_spacing if inside_v else 0.0
     return h, dh_dx, dh_dy
+
+
+@njit(inline="always", **FAST)
+def heightfield_sample(W, x, y):
+    """Height (in, up) of the batch's heightfield at (x, y) (in, global) and its slopes
+    dh/dx, dh/dy: bilinear in the grid's cell, the edge's values beyond the grid (flat
+    there). The grid lies in the work array after the lane rows (``HEIGHTFIELD``)."""
+    grid = GRID_START
+    n_x = W[grid + HEIGHTFIELD.n_x]
+    inv_spacing = W[grid + HEIGHTFIELD.inv_spacing_per_in]
+    node, fu, fv, inside_u, inside_v = grid_cell(x, y, n_x, W[grid + HEIGHTFIELD.n_y],
+                                                 W[grid + HEIGHTFIELD.x0_in], W[grid + HEIGHTFIELD.y0_in],
+                                                 inv_spacing)
+    first = grid + len(HEIGHTFIELD) + int(node)
+    row = int(n_x)
+    return bilinear(fu, fv, W[first], W[first + 1], W[first + row], W[first + row + 1], inside_u, inside_v,
+                    inv_spacing)
 
 
 @njit(inline="always", **FAST)
@@ -152,21 +167,10 @@ def heightfield_cell(W, l, x, y, n_x, n_y, x0, y0, inv_spacing):
     first node as a float index, the fractions, inside flags; not the heights), for the
     grid's header values (read once, outside the lane loops: a load at a fixed place in
     W inside them keeps LLVM from vectorizing them)."""
-    u = (x - x0) * inv_spacing
-    v = (y - y0) * inv_spacing
-    inside_u = (u > 0.0) & (u < n_x - 1.0)
-    inside_v = (v > 0.0) & (v < n_y - 1.0)
-    u = u if u > 0.0 else 0.0
-    u = u if u < n_x - 1.0 else n_x - 1.0
-    v = v if v > 0.0 else 0.0
-    v = v if v < n_y - 1.0 else n_y - 1.0
-    i = float(int(u))  # u, v >= 0 here: truncation is the floor, and vectorizes
-    j = float(int(v))
-    i = i if i < n_x - 2.0 else n_x - 2.0
-    j = j if j < n_y - 2.0 else n_y - 2.0
-    W[HEIGHTFIELD_CELL.node * LANES + l] = j * n_x + i
-    W[HEIGHTFIELD_CELL.fu * LANES + l] = u - i
-    W[HEIGHTFIELD_CELL.fv * LANES + l] = v - j
+    node, fu, fv, inside_u, inside_v = grid_cell(x, y, n_x, n_y, x0, y0, inv_spacing)
+    W[HEIGHTFIELD_CELL.node * LANES + l] = node
+    W[HEIGHTFIELD_CELL.fu * LANES + l] = fu
+    W[HEIGHTFIELD_CELL.fv * LANES + l] = fv
     W[HEIGHTFIELD_CELL.inside_u * LANES + l] = 1.0 if inside_u else 0.0
     W[HEIGHTFIELD_CELL.inside_v * LANES + l] = 1.0 if inside_v else 0.0
 
@@ -187,18 +191,14 @@ def heightfield_corners(W):
 
 @njit(inline="always", **FAST)
 def heightfield_cell_distance(W, l, pz, inv_spacing):
-    """``heightfield_distance`` of the point whose cell is in rows HEIGHTFIELD_CELL, at
-    height z = pz (in, global, z down), for the grid's 1 / spacing (1/in)."""
-    fu = W[HEIGHTFIELD_CELL.fu * LANES + l]
-    fv = W[HEIGHTFIELD_CELL.fv * LANES + l]
-    h00 = W[HEIGHTFIELD_CELL.h00 * LANES + l]
-    h10 = W[HEIGHTFIELD_CELL.h10 * LANES + l]
-    h01 = W[HEIGHTFIELD_CELL.h01 * LANES + l]
-    h11 = W[HEIGHTFIELD_CELL.h11 * LANES + l]
-    h = (1.0 - fv) * ((1.0 - fu) * h00 + fu * h10) + fv * ((1.0 - fu) * h01 + fu * h11)
-    dh_du = (1.0 - fv) * (h10 - h00) + fv * (h11 - h01)
-    dh_dv = (1.0 - fu) * (h01 - h00) + fu * (h11 - h10)
-    dh_dx = dh_du * inv_spacing if W[HEIGHTFIELD_CELL.inside_u * LANES + l] != 0.0 else 0.0
-    dh_dy = dh_dv * inv_spacing if W[HEIGHTFIELD_CELL.inside_v * LANES + l] != 0.0 else 0.0
+    """Distance (in) of the point whose cell is in rows HEIGHTFIELD_CELL, at height
+    z = pz (in, global, z down), from the heightfield's tangent plane straight below it
+    (negative below), and that plane's upward unit normal (global), for the grid's
+    1 / spacing (1/in)."""
+    h, dh_dx, dh_dy = bilinear(W[HEIGHTFIELD_CELL.fu * LANES + l], W[HEIGHTFIELD_CELL.fv * LANES + l],
+                               W[HEIGHTFIELD_CELL.h00 * LANES + l], W[HEIGHTFIELD_CELL.h10 * LANES + l],
+                               W[HEIGHTFIELD_CELL.h01 * LANES + l], W[HEIGHTFIELD_CELL.h11 * LANES + l],
+                               W[HEIGHTFIELD_CELL.inside_u * LANES + l] != 0.0,
+                               W[HEIGHTFIELD_CELL.inside_v * LANES + l] != 0.0, inv_spacing)
     inv = 1.0 / math.sqrt(1.0 + dh_dx * dh_dx + dh_dy * dh_dy)
     return -(pz + h) * inv, -dh_dx * inv, -dh_dy * inv, -inv
