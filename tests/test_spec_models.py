@@ -21,6 +21,18 @@ from sweeper.sweeps.storage import SweepFolderError, load_results
 
 SHORT = Plan("short_turn", (0.0, 0.3, 0.6, 0.8), (0.0, 1.0, 1.0, 1.0), (0.0, 1.0, 0.2, 0.2),
              "0.8 s: accelerate, then turn right")
+PHYSICAL_SHORT_TURN = """
+[sweep]
+model = "physical"
+exit_at = "liftoff"
+
+[[plans]]
+name = "short_turn"
+times_s = [0.0, 0.3, 0.6, 0.8]
+left = [0.0, 1.0, 1.0, 1.0]
+right = [0.0, 1.0, 0.2, 0.2]
+"""
+"""A physical spec's settings and SHORT as a spec plan, for the tests to add sections to."""
 SUMMARY_COMPARED = ["status", "simulated_time_s", "final_x_in", "final_y_in", "final_roll_rad",
                     "max_abs_roll_deg", "first_liftoff_time_s"]
 
@@ -44,17 +56,7 @@ def test_a_physical_spec_on_a_cross_slope_sweeps_terrain_and_options_by_name(tmp
     """`model = "physical"` with a `[terrain]` plane: every rollout stands on it unless an
     axis overrides the terrain's parameter, options are swept by their choices' names,
     the table's columns are the variant's, and each row is simulate()'s rollout."""
-    (tmp_path / "spec.toml").write_text("""
-[sweep]
-model = "physical"
-exit_at = "liftoff"
-
-[[plans]]
-name = "short_turn"
-times_s = [0.0, 0.3, 0.6, 0.8]
-left = [0.0, 1.0, 1.0, 1.0]
-right = [0.0, 1.0, 0.2, 0.2]
-
+    (tmp_path / "spec.toml").write_text(PHYSICAL_SHORT_TURN + """
 [terrain]
 kind = "plane"
 grade_deg = 2.0
@@ -118,17 +120,7 @@ def test_a_heightfield_spec_runs_its_grid_and_the_grid_is_part_of_the_specs_iden
     is another spec, so a resume into the first folder is refused."""
     field = _plane_heightfield(1.0, 5.0)
     _write_heightfield(tmp_path / "ground.csv", field)
-    text = """
-[sweep]
-model = "physical"
-exit_at = "liftoff"
-
-[[plans]]
-name = "short_turn"
-times_s = [0.0, 0.3, 0.6, 0.8]
-left = [0.0, 1.0, 1.0, 1.0]
-right = [0.0, 1.0, 0.2, 0.2]
-
+    text = PHYSICAL_SHORT_TURN + """
 [terrain]
 kind = "heightfield"
 file = "ground.csv"
@@ -187,6 +179,9 @@ def test_python_specs_take_a_terrain_and_refuse_rollouts_of_another_model_or_gro
     assert params[variant("physical").param_names.index("terrain_cross_slope_deg")] == 4.0
     with pytest.raises(ValueError, match=r"rollout 0: a Rollout of model 'thesis' in a sweep of model 'physical'"):
         sweep_spec([Rollout("jturn", 0.8)], model="physical")
+    with pytest.raises(ValueError, match=r"rollout 0: a Rollout with integrator 'euler' in a sweep with 'rk4'"):
+        sweep_spec([Rollout("jturn", 0.8, model="physical", integrator="euler")], model="physical")
+    sweep_spec([Rollout("jturn", 0.8, model="physical", integrator="euler")], model="physical", integrator="euler")
     with pytest.raises(ValueError, match=r"rollout 0: a Rollout with its own terrain"):
         sweep_spec([Rollout("jturn", 0.8, model="physical", terrain="plane,grade_deg=3")], model="physical")
     # rows given as records: a parameter one record sets keeps the terrain's value in the others

@@ -222,7 +222,8 @@ def sweep_spec(rollouts=None, grid=None, *, plans=(), model=DEFAULT_MODEL, terra
         else:
             _check_model(model)
             _check_terrain(ground, model)
-            tables = (_records_frame(list(rollouts), registry, "rollout", exit_at, model, ground),)
+            tables = (_records_frame(list(rollouts), registry, "rollout", exit_at, model, ground,
+                                     integrator),)
             sources = ({"kind": "records", "n_rows": len(tables[0])},)
     spec = SweepSpec(grid=spec_grid, tables=tables, plans=registry.plans(), model=model,
                      terrain=ground, integrator=integrator, dt_s=dt_s,
@@ -363,7 +364,7 @@ def _rows_from_document(rollouts, registry, base_dir, default_exit_at, model, te
     return tuple(frames), tuple(sources)
 
 
-def _records_frame(records, registry, label, default_exit_at, model, terrain):
+def _records_frame(records, registry, label, default_exit_at, model, terrain, integrator=None):
     """Rollouts given one by one (Rollout or dict) -> a frame with every column filled.
 
     A parameter given by some records only is filled, in the others, with its base value
@@ -377,6 +378,10 @@ def _records_frame(records, registry, label, default_exit_at, model, terrain):
             if record.model != model:
                 raise ValueError(f"{where}: a Rollout of model {record.model!r} in a sweep of model "
                                  f"{model!r} (the sweep's model runs every rollout)")
+            if record.integrator is not None and record.method != resolve_integrator(model, integrator):
+                raise ValueError(f"{where}: a Rollout with integrator {record.method!r} in a sweep with "
+                                 f"{resolve_integrator(model, integrator)!r} (the sweep's integrator runs "
+                                 f"every rollout)")
             if record.terrain is not None and resolve_terrain(record.terrain) != terrain:
                 raise ValueError(f"{where}: a Rollout with its own terrain; a sweep has one terrain, "
                                  f"given to sweep_spec(terrain=...) or the spec's [terrain]")
