@@ -33,12 +33,21 @@ def build_parser():
     return parser
 
 
+QUIET_RESOURCE_TRACKER = "ignore:resource_tracker:UserWarning"
+"""A -W option the processes loky starts inherit (``sys.warnoptions``). After Ctrl-C
+loky's resource tracker finds the interrupted executor's semaphore still registered,
+removes it, and says so on the terminal ("There appear to be 1 leaked semlock objects
+to clean up at shutdown"); the user has already been told the run was interrupted."""
+
+
 def main(argv=None):
     parser = build_parser()
     args = parser.parse_args(argv)
     if not hasattr(args, "run"):
         parser.print_help()
         return 2
+    if QUIET_RESOURCE_TRACKER not in sys.warnoptions:
+        sys.warnoptions.append(QUIET_RESOURCE_TRACKER)
     try:
         with warnings.catch_warnings():
             warnings.showwarning = functools.partial(_show_warning, warnings.showwarning)
