@@ -18,6 +18,11 @@ PARAM_NAMES = variant(DEFAULT_MODEL).param_names
 PARAM_INDEX = {name: i for i, name in enumerate(PARAM_NAMES)}
 
 
+def parameter_set_by(name):
+    """The kernel parameter a parameter or alias name sets (an alias's target; else itself)."""
+    return PARAMETER_ALIASES[name][0] if name in PARAMETER_ALIASES else name
+
+
 def parameter_names(model=DEFAULT_MODEL):
     """Every accepted parameter name of a model variant: the kernel's, then the aliases."""
     return tuple(variant(model).param_names) + tuple(PARAMETER_ALIASES)

@@ -94,10 +94,11 @@ def _names(codes, names):
                                           pa.array(list(names), pa.string())).cast(pa.string())
 
 
-# inputs repeat across a sweep; summary floats rarely do, and trying a dictionary on them
-# costs more time than it saves space
-_DICTIONARY_COLUMNS = [name for name in RESULT_COLUMNS
-                       if name in STRING_COLUMNS or (name in INPUT_COLUMNS and name != "rollout_id")]
+
+def _dictionary_encoded(name):
+    """Inputs repeat across a sweep; summary floats rarely do, and trying a dictionary on
+    them costs more time than it saves space."""
+    return name in STRING_COLUMNS or (name not in SUMMARY_COLUMNS and name != "rollout_id")
 
 METADATA_KEY = b"rollover_sweeper"
 """Key of the sweep's metadata (JSON) in a part's Parquet schema metadata."""
@@ -106,8 +107,7 @@ METADATA_KEY = b"rollover_sweeper"
 def encode_part(table, metadata_json):
     """A results table as the bytes of a Parquet file carrying the sweep's metadata JSON."""
     sink = pa.BufferOutputStream()
-    dictionary = [name for name in table.column_names if name in _DICTIONARY_COLUMNS or (
-        name not in SUMMARY_COLUMNS and name != "rollout_id")]
+    dictionary = [name for name in table.column_names if _dictionary_encoded(name)]
     pq.write_table(table.replace_schema_metadata({METADATA_KEY: metadata_json}), sink,
                    compression="zstd", write_page_checksum=True, use_dictionary=dictionary)
     return sink.getvalue().to_pybytes()

@@ -25,7 +25,7 @@ from ..model.maneuvers import Plan, load_plan
 from ..model.rollout import Rollout, check_run_settings, resolve_integrator
 from ..model.terrain import FLAT, Terrain, resolve_terrain, terrain_from_dict
 from ..model.thesis_vehicle import THESIS_DT_S
-from ..model.vehicle import PARAMETER_ALIASES, vehicle_parameters
+from ..model.vehicle import parameter_set_by, vehicle_parameters
 from ..run.simulation import DEFAULT_OVERTURN_ROLL_DEG
 
 ROLLOUT_FIELDS = ("maneuver", "peak_throttle", "exit_at")
@@ -398,7 +398,7 @@ def _records_frame(records, registry, label, default_exit_at, model, terrain, in
                 raise ValueError(f"parameter {key!r} must be a number, got {value!r} ({where})")
         params = vehicle_parameters({**ground, **overrides}, where, model)
         for key in overrides:
-            given.setdefault(PARAMETER_ALIASES[key][0] if key in PARAMETER_ALIASES else key, None)
+            given.setdefault(parameter_set_by(key), None)
         rows.append({"maneuver": registry.name_of(record["maneuver"], where),
                      "peak_throttle": record["peak_throttle"],
                      "exit_at": record.get("exit_at", default_exit_at), **params})

@@ -35,7 +35,7 @@ from kernels.models import variant
 from ..model.maneuvers import plan_names, resolve_plan
 from ..model.rollout import PackedBatch, plan_arrays, resolve_integrator
 from ..model.terrain import resolve_terrain
-from ..model.vehicle import PARAMETER_ALIASES, parameter_names, vehicle_parameters
+from ..model.vehicle import PARAMETER_ALIASES, parameter_names, parameter_set_by, vehicle_parameters
 from .spec import ROLLOUT_FIELDS, check_peak_throttle, finite_number, same_plan
 
 DIGEST_FORMAT = "rollover-sweeper-rollouts/1"
@@ -266,7 +266,7 @@ class _Vehicles:
 
     def column(self, name):
         """The kernel parameter a (parameter or alias) name sets."""
-        return PARAMETER_ALIASES[name][0] if name in PARAMETER_ALIASES else name
+        return parameter_set_by(name)
 
     def resolve(self, name, value):
         """The kernel parameter value a (checked) parameter or alias value sets."""
