@@ -169,7 +169,7 @@ def _record_lane(W, l, dt_s):
     W[CONTROL.step_distance_in * LANES + l] = W[OUTPUT.ground_speed_ips * LANES + l] * dt_s
 
 
-@njit(inline="always", **FAST)
+@njit(**FAST)  # called, not inlined: Numba copies an inlined function's whole IR at each call
 def record_events(W, dt_s):
     """Update every lane's event summary from its state at its clock and the outputs
     the derivative computed there."""

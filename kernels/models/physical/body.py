@@ -27,6 +27,7 @@ from .hull import HEIGHTFIELD_SURFACE, hull_forces, lowest_corner_height
 from .layout import (
     ATTITUDE,
     ATTITUDE_RATE,
+    CURRENT_PLANK,
     DERIVED,
     GRID_START,
     HEIGHTFIELD,
@@ -45,6 +46,7 @@ from .layout import (
     P,
     state_rows,
 )
+from .parameters import N_PLANKS
 from .terrain import heightfield_cell, heightfield_corners, plank_near, tilt_plane
 from .tire import heightfield_tire_contact, plank_tire_contact, side_shape, stop_arm, tire_contact
 
@@ -244,21 +246,34 @@ def tire_on_chassis(W, l, tire):
 
 
 @_kernel(inline="always", **FAST)
-def surface_on_tire(W, l, tire, surface, inv_spacing=0.0, only=False):
-    """Add the force of plank ``surface`` (>= 0) or of the heightfield
-    (``HEIGHTFIELD_SURFACE``, its cell below the hub in rows HEIGHTFIELD_CELL) on one
-    tire, its moment about G and its axle torque to the tire's rows (after
-    ``tire_on_chassis``); with ``only`` (a constant), write them instead: the surface is
-    the tire's whole ground (a block whose every lane drives on the heightfield, where
+def plank_on_tire(W, l, tire):
+    """Add the current plank's force on one tire, its moment about G and its axle torque
+    to the tire's rows (after ``tire_on_chassis``)."""
+    gx_, gy_, gz_, hx, hy, hz, vx, vy, vz = hub_motion(W, l, tire)
+    row = SIDE_ROWS + SIDE_STRIDE * (tire // 3)
+    fx, fy, fz, mx, my, mz, f_nor, in_contact = plank_tire_contact(W, l, row, CURRENT_PLANK, hx, hy, hz,
+                                                                   vx, vy, vz)
+    surface_force_on_tire(W, l, tire, row, gx_, gy_, gz_, fx, fy, fz, mx, my, mz, f_nor, in_contact, False)
+
+
+@_kernel(inline="always", **FAST)
+def heightfield_on_tire(W, l, tire, inv_spacing, only):
+    """Add the heightfield's force on one tire (its cell below the hub in rows
+    HEIGHTFIELD_CELL), its moment about G and its axle torque to the tire's rows (after
+    ``tire_on_chassis``); with ``only``, write them instead: the heightfield is the
+    tire's whole ground (a block whose every lane drives on it, where
     ``tire_on_chassis``'s plane would give exactly 0)."""
     gx_, gy_, gz_, hx, hy, hz, vx, vy, vz = hub_motion(W, l, tire)
     row = SIDE_ROWS + SIDE_STRIDE * (tire // 3)
-    if surface == HEIGHTFIELD_SURFACE:
-        fx, fy, fz, mx, my, mz, f_nor, in_contact = heightfield_tire_contact(W, l, row, hx, hy, hz, vx, vy, vz,
-                                                                             inv_spacing)
-    else:
-        fx, fy, fz, mx, my, mz, f_nor, in_contact = plank_tire_contact(W, l, row, surface, hx, hy, hz,
-                                                                       vx, vy, vz)
+    fx, fy, fz, mx, my, mz, f_nor, in_contact = heightfield_tire_contact(W, l, row, hx, hy, hz, vx, vy, vz,
+                                                                         inv_spacing)
+    surface_force_on_tire(W, l, tire, row, gx_, gy_, gz_, fx, fy, fz, mx, my, mz, f_nor, in_contact, only)
+
+
+@_kernel(inline="always", **FAST)
+def surface_force_on_tire(W, l, tire, row, gx_, gy_, gz_, fx, fy, fz, mx, my, mz, f_nor, in_contact, only):
+    """Add a surface's force (lbf) and moment about the hub (in*lbf) on one tire, whose
+    hub is at (gx_, gy_, gz_) from G (in), to the tire's rows, or write them (``only``)."""
     out = TIRE_ROWS + TIRE_STRIDE * tire
     torque = (W[(row + SIDE.axle_x) * LANES + l] * mx + W[(row + SIDE.axle_y) * LANES + l] * my
               + W[(row + SIDE.axle_z) * LANES + l] * mz)
@@ -410,33 +425,69 @@ def report(W, l):
 
 
 @_kernel(inline="always", **FAST)
-def plank_block(W, plank):
-    """Plank ``plank``'s forces on every lane's tires and hull, each computed only in
-    blocks where some lane's tire (or hull corner) is within reach of the plank."""
-    near = False
-    for l in range(LANES):
-        near |= plank_near(W, l, plank, W[Y.x_in * LANES + l], W[Y.y_in * LANES + l], W[Y.z_in * LANES + l],
-                           W[DERIVED.reach_in * LANES + l])
-    if near:
-        for tire in range(6):
-            tire_near = False
-            for l in range(LANES):
-                _, _, _, hx, hy, hz, _, _, _ = hub_motion(W, l, tire)
-                tire_near |= plank_near(W, l, plank, hx, hy, hz, W[P.tire_radius_in * LANES + l])
-            if tire_near:
-                for l in range(LANES):
-                    surface_on_tire(W, l, tire, plank)
-        hull_near = False
+def load_plank(W, plank):
+    """Copy plank slot ``plank``'s rows into the current plank's (``CURRENT_PLANK``)."""
+    for k in range(PLANK_STRIDE):
+        source = (PLANK_ROWS + PLANK_STRIDE * plank + k) * LANES
+        target = (PLANK_ROWS + PLANK_STRIDE * CURRENT_PLANK + k) * LANES
         for l in range(LANES):
-            height = lowest_corner_height(W, l, W[Y.x_in * LANES + l], W[Y.y_in * LANES + l],
-                                          W[Y.z_in * LANES + l], W[DERIVED.normal_x * LANES + l],
-                                          W[DERIVED.normal_y * LANES + l], W[DERIVED.normal_z * LANES + l])
-            hull_near |= ((W[DERIVED.hull_contact * LANES + l] != 0.0)
-                          & (height < W[(PLANK_ROWS + PLANK_STRIDE * plank + PLANK.height_in) * LANES + l]))
-        if hull_near:
+            W[target + l] = W[source + l]
+
+
+@_kernel(**FAST)  # called once per plank, not inlined: one compiled copy serves every plank
+def plank_block(W):
+    """The current plank's (``load_plank``) forces on every lane's tires and hull, each
+    computed only in blocks where some lane's tire (or hull corner) is within reach of it
+    (``derivative_block`` calls it only where some lane's vehicle is)."""
+    plank = CURRENT_PLANK
+    for tire in range(6):
+        tire_near = False
+        for l in range(LANES):
+            _, _, _, hx, hy, hz, _, _, _ = hub_motion(W, l, tire)
+            tire_near |= plank_near(W, l, plank, hx, hy, hz, W[P.tire_radius_in * LANES + l])
+        if tire_near:
             for l in range(LANES):
-                hull_forces(W, l, plank, W[Y.x_in * LANES + l], W[Y.y_in * LANES + l], W[Y.z_in * LANES + l],
-                            W[XD * LANES + l], W[(XD + 1) * LANES + l], W[(XD + 2) * LANES + l])
+                plank_on_tire(W, l, tire)
+    hull_near = False
+    for l in range(LANES):
+        height = lowest_corner_height(W, l, W[Y.x_in * LANES + l], W[Y.y_in * LANES + l],
+                                      W[Y.z_in * LANES + l], W[DERIVED.normal_x * LANES + l],
+                                      W[DERIVED.normal_y * LANES + l], W[DERIVED.normal_z * LANES + l])
+        hull_near |= ((W[DERIVED.hull_contact * LANES + l] != 0.0)
+                      & (height < W[(PLANK_ROWS + PLANK_STRIDE * plank + PLANK.height_in) * LANES + l]))
+    if hull_near:
+        for l in range(LANES):
+            hull_forces(W, l, plank, W[Y.x_in * LANES + l], W[Y.y_in * LANES + l], W[Y.z_in * LANES + l],
+                        W[XD * LANES + l], W[(XD + 1) * LANES + l], W[(XD + 2) * LANES + l])
+
+
+@_kernel(**FAST)  # called, not inlined: compiled once
+def heightfield_block(W, only):
+    """The heightfield's forces on every lane's tires and hull (the hull's only in blocks
+    where some lane's hull may reach it); with ``only`` (a block whose every lane drives
+    on the heightfield, where the plane gives nothing) the tires' rows are written, not
+    added to."""
+    n_x, n_y = W[GRID_START + HEIGHTFIELD.n_x], W[GRID_START + HEIGHTFIELD.n_y]
+    x0, y0 = W[GRID_START + HEIGHTFIELD.x0_in], W[GRID_START + HEIGHTFIELD.y0_in]
+    inv_spacing = W[GRID_START + HEIGHTFIELD.inv_spacing_per_in]
+    for tire in range(6):
+        for l in range(LANES):
+            _, _, _, hx, hy, _, _, _, _ = hub_motion(W, l, tire)
+            heightfield_cell(W, l, hx, hy, n_x, n_y, x0, y0, inv_spacing)
+        heightfield_corners(W)
+        for l in range(LANES):
+            heightfield_on_tire(W, l, tire, inv_spacing, only)
+    hull_near = False
+    top = W[GRID_START + HEIGHTFIELD.max_height_in]
+    for l in range(LANES):
+        height = lowest_corner_height(W, l, W[Y.x_in * LANES + l], W[Y.y_in * LANES + l],
+                                      W[Y.z_in * LANES + l], 0.0, 0.0, -1.0)
+        hull_near |= (W[DERIVED.hull_contact * LANES + l] != 0.0) & (height < top)
+    if hull_near:
+        for l in range(LANES):
+            hull_forces(W, l, HEIGHTFIELD_SURFACE, W[Y.x_in * LANES + l], W[Y.y_in * LANES + l],
+                        W[Y.z_in * LANES + l], W[XD * LANES + l], W[(XD + 1) * LANES + l],
+                        W[(XD + 2) * LANES + l])
 
 
 @_kernel(**FAST)
@@ -478,46 +529,21 @@ def derivative_block(W):
             hull_forces(W, l, -1, W[Y.x_in * LANES + l], W[Y.y_in * LANES + l], W[Y.z_in * LANES + l],
                         W[XD * LANES + l], W[(XD + 1) * LANES + l], W[(XD + 2) * LANES + l])
     if heightfield:
-        n_x, n_y = W[GRID_START + HEIGHTFIELD.n_x], W[GRID_START + HEIGHTFIELD.n_y]
-        x0, y0 = W[GRID_START + HEIGHTFIELD.x0_in], W[GRID_START + HEIGHTFIELD.y0_in]
-        inv_spacing = W[GRID_START + HEIGHTFIELD.inv_spacing_per_in]
-        for tire in range(6):
-            for l in range(LANES):
-                _, _, _, hx, hy, _, _, _, _ = hub_motion(W, l, tire)
-                heightfield_cell(W, l, hx, hy, n_x, n_y, x0, y0, inv_spacing)
-            heightfield_corners(W)
-            if plane:
-                for l in range(LANES):
-                    surface_on_tire(W, l, tire, HEIGHTFIELD_SURFACE, inv_spacing)
-            else:  # the tires' only ground: their rows written, not added to
-                for l in range(LANES):
-                    surface_on_tire(W, l, tire, HEIGHTFIELD_SURFACE, inv_spacing, True)
-        hull_near = False
-        top = W[GRID_START + HEIGHTFIELD.max_height_in]
-        for l in range(LANES):
-            height = lowest_corner_height(W, l, W[Y.x_in * LANES + l], W[Y.y_in * LANES + l],
-                                          W[Y.z_in * LANES + l], 0.0, 0.0, -1.0)
-            hull_near |= (W[DERIVED.hull_contact * LANES + l] != 0.0) & (height < top)
-        if hull_near:
-            for l in range(LANES):
-                hull_forces(W, l, HEIGHTFIELD_SURFACE, W[Y.x_in * LANES + l], W[Y.y_in * LANES + l],
-                            W[Y.z_in * LANES + l], W[XD * LANES + l], W[(XD + 1) * LANES + l],
-                            W[(XD + 2) * LANES + l])
+        heightfield_block(W, not plane)
     # planks: only in blocks where some lane's vehicle is within reach of one
     n_planks = 0.0
     for l in range(LANES):
         n = W[DERIVED.n_planks * LANES + l]
         n_planks = n if n > n_planks else n_planks
-    # one call per plank with its index a constant, so every row offset in the lane loops
-    # is one and they vectorize (a runtime plank index stops LLVM's loop vectorizer)
-    if n_planks > 0.0:
-        plank_block(W, 0)
-    if n_planks > 1.0:
-        plank_block(W, 1)
-    if n_planks > 2.0:
-        plank_block(W, 2)
-    if n_planks > 3.0:
-        plank_block(W, 3)
+    for plank in range(N_PLANKS):
+        if n_planks > plank:
+            near = False
+            for l in range(LANES):
+                near |= plank_near(W, l, plank, W[Y.x_in * LANES + l], W[Y.y_in * LANES + l],
+                                   W[Y.z_in * LANES + l], W[DERIVED.reach_in * LANES + l])
+            if near:  # some lane's vehicle is within reach of the plank
+                load_plank(W, plank)
+                plank_block(W)
     for l in range(LANES):
         assemble(W, l)
     # the reports only at a step's start (every lane of a block is at the same stage):

@@ -13,7 +13,7 @@ from numba import njit
 from ...flags import FAST
 from ...layout import LANES
 from .layout import ATTITUDE, ATTITUDE_RATE, CORNER_FROM_G, DERIVED, HULL, P
-from .terrain import heightfield_distance, plank_distance
+from .terrain import heightfield_distance, plank_distance, plank_exists
 
 HEIGHTFIELD_SURFACE = -2
 """``hull_forces``'s surface code for the heightfield."""
@@ -59,7 +59,9 @@ def hull_forces(W, l, plank, gx, gy, gz, vx, vy, vz):
     v_sat = W[P.hull_friction_saturation_speed_ips * LANES + l]
     tilt_rate = W[DERIVED.tilt_rate_rad_per_s * LANES + l]
     heightfield = W[DERIVED.heightfield * LANES + l] != 0.0
-    surface_is_lanes = (plank < W[DERIVED.n_planks * LANES + l]) & (
+    # a plank slot's surface is the lane's if it holds one of its planks; the plane and
+    # the heightfield are, as the lane's ground is one or the other
+    surface_is_lanes = (plank_exists(W, l, plank if plank >= 0 else 0) if plank >= 0 else True) & (
         heightfield if plank == HEIGHTFIELD_SURFACE else not (heightfield & (plank < 0)))
     on = (W[DERIVED.hull_contact * LANES + l] != 0.0) & surface_is_lanes
     fsx = fsy = fsz = msx = msy = msz = 0.0

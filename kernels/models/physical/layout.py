@@ -70,10 +70,15 @@ PLANK = namedtuple("PlankRows", (
     "across_x", "across_y", "across_z",  # m: unit vector across the plank, in the plane
     "centre_in",                         # m . (a point of its centre line)
     "half_width_in", "height_in", "edge_radius_in",
-))(*range(7))
+    "exists",                            # 1.0: the lane has this plank
+))(*range(8))
 """Offsets within one plank's rows; plank i's rows start at ``PLANK_ROWS + PLANK_STRIDE * i``."""
 PLANK_STRIDE = len(PLANK)
-PLANK_ROWS = _rows.span(N_PLANKS * PLANK_STRIDE)
+PLANK_ROWS = _rows.span((N_PLANKS + 1) * PLANK_STRIDE)
+CURRENT_PLANK = N_PLANKS
+"""The slot after the planks: a copy of the plank whose forces are being computed, so the
+plank code is compiled once and every row it reads is at a constant offset (a plank
+index known only at run time stops LLVM's loop vectorizer)."""
 
 HUB_FROM_G = _rows.span(3 * len(TIRES))
 """Hub of tire t from G, body axes (in): rows HUB_FROM_G + 3 t + (0, 1, 2)."""

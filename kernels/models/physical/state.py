@@ -108,9 +108,10 @@ def _init_lane(W, l, params):
             W[(row + PLANK.half_width_in) * LANES + l] = 0.5 * params[first + 1]
             W[(row + PLANK.height_in) * LANES + l] = height
             W[(row + PLANK.edge_radius_in) * LANES + l] = params[first + 2]
+            W[(row + PLANK.exists) * LANES + l] = 1.0
             top = height if height > top else top
             n_planks += 1
-    for j in range(n_planks, N_PLANKS):
+    for j in range(n_planks, N_PLANKS + 1):  # and the current plank's slot
         for k in range(PLANK_STRIDE):
             W[(PLANK_ROWS + PLANK_STRIDE * j + k) * LANES + l] = 0.0
     W[DERIVED.n_planks * LANES + l] = float(n_planks)

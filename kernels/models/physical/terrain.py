@@ -98,7 +98,13 @@ def plank_near(W, l, plank, px, py, pz, reach):
         DERIVED.normal_z * LANES + l]
     return ((abs(across) < W[(row + PLANK.half_width_in) * LANES + l] + reach)
             & (up < W[(row + PLANK.height_in) * LANES + l] + reach)
-            & (plank < W[DERIVED.n_planks * LANES + l]))
+            & plank_exists(W, l, plank))
+
+
+@njit(inline="always", **FAST)
+def plank_exists(W, l, plank):
+    """Whether plank slot ``plank`` (>= 0) holds one of lane l's planks."""
+    return W[(PLANK_ROWS + PLANK_STRIDE * plank + PLANK.exists) * LANES + l] != 0.0
 
 
 @njit(inline="always", **FAST)

@@ -12,7 +12,7 @@ from ...flags import FAST
 from ...layout import LANES
 from ..thesis.tire import friction_forces
 from .layout import DERIVED, SIDE, P
-from .terrain import heightfield_cell_distance, plank_distance
+from .terrain import heightfield_cell_distance, plank_distance, plank_exists
 
 _TINY_SQ = 1e-24
 """|v|^2 below which a direction is taken as undefined (in^2/s^2 or in^2)."""
@@ -251,7 +251,7 @@ def plank_tire_contact(W, l, side_row, plank, hx, hy, hz, vx, vy, vz):
     plank's distance and normal at the hub; zero where the plank is not the lane's."""
     distance, nx, ny, nz = plank_distance(W, l, plank, hx, hy, hz)
     return surface_tire_contact(W, l, side_row, distance, nx, ny, nz,
-                                plank < W[DERIVED.n_planks * LANES + l], vx, vy, vz)
+                                plank_exists(W, l, plank), vx, vy, vz)
 
 
 @njit(inline="always", **FAST)
