@@ -391,3 +391,20 @@ def test_each_attitude_runs_its_own_code_when_both_come_from_the_cache(tmp_path)
     alone = {**run("physical"), **run("physical_euler_angles")}  # each compiled and cached apart
     assert run("physical", "physical_euler_angles") == alone
     assert run("physical_euler_angles", "physical") == alone
+
+
+# ---- a row does not depend on the vehicles beside it ------------------------------------
+
+def test_a_tread_rollout_is_the_same_beside_a_listing_rolling_one():
+    """Blocks where some lane rolls along the listing's direction compute its norm, and
+    blocks where none does skip it; a tread-rolling vehicle's row must be the same bits in
+    both (and so whatever the batch it is in)."""
+    tread = Rollout("jturn", 1.05, model="physical", integrator="euler")
+    listing = Rollout("lane_change", 0.9, {"option_rolling_direction": 0.0}, model="physical",
+                      integrator="euler")
+    alone = simulate([tread])
+    beside = simulate([tread, listing])
+    numbers = alone.select_dtypes("number").columns
+    assert len(numbers) > 40
+    np.testing.assert_array_equal(beside[numbers].to_numpy()[0], alone[numbers].to_numpy()[0])
+    assert alone.status.iloc[0] != "finished"  # it lifts, so its tires' rolling speeds matter

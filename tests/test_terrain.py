@@ -130,7 +130,7 @@ def _push_wheel(W, push_lbf, load_lbf, x0_in, z0_in, mass_lbm, damping_lbf_s_per
     gc = 386.088
     for i in range(steps):
         push = push_lbf * min(1.0, i / ramp_steps)
-        f = tire_contact(W, 0, SIDE_ROWS, x, 0.0, z, vx, 0.0, vz)
+        f = tire_contact(W, 0, SIDE_ROWS, x, 0.0, z, vx, 0.0, vz, True)
         g = plank_tire_contact(W, 0, SIDE_ROWS, 0, x, 0.0, z, vx, 0.0, vz)
         fx = f[0] + g[0] + push - damping_lbf_s_per_in * vx
         fz = f[2] + g[2] + load_lbf - damping_lbf_s_per_in * vz

@@ -48,7 +48,14 @@ from .layout import (
 )
 from .parameters import N_PLANKS
 from .terrain import heightfield_cell, heightfield_corners, plank_near, tilt_plane
-from .tire import heightfield_tire_contact, plank_tire_contact, side_shape, stop_arm, tire_contact
+from .tire import (
+    heightfield_tire_contact,
+    plank_tire_contact,
+    side_shape,
+    stop_arm,
+    tire_contact,
+    tread_direction,
+)
 
 _TINY = 1e-300
 
@@ -176,7 +183,7 @@ def kinematics(W, l, plane=True):
             1.0 if swx * swx + swy * swy + swz * swz > threshold_sq else 0.0)
         if not plane:
             continue
-        ox, oy, oz, extent = side_shape(ux, uy, uz, dx, dy, dz, radius, half_width, torus, disc)
+        ox, oy, oz, extent, s_sq, inv_s = side_shape(ux, uy, uz, dx, dy, dz, radius, half_width, torus, disc)
         W[(row + SIDE.offset_x) * LANES + l] = ox
         W[(row + SIDE.offset_y) * LANES + l] = oy
         W[(row + SIDE.offset_z) * LANES + l] = oz
@@ -190,6 +197,13 @@ def kinematics(W, l, plane=True):
         W[(row + SIDE.stop_arm_y) * LANES + l] = my
         W[(row + SIDE.stop_arm_z) * LANES + l] = mz
         W[(row + SIDE.stop_axle_arm) * LANES + l] = m_axle
+        # the tread's direction on the plane, for every tire of the side (the listing's
+        # vertical normal with either sign: see tire_contact)
+        tx, ty, tz, inv_t = tread_direction(ux, uy, uz, nx, ny, nz, s_sq, inv_s)  # d = -n
+        W[(row + SIDE.tread_x) * LANES + l] = tx
+        W[(row + SIDE.tread_y) * LANES + l] = ty
+        W[(row + SIDE.tread_z) * LANES + l] = tz
+        W[(row + SIDE.inv_tread) * LANES + l] = inv_t
 
 @_kernel(inline="always", **FAST)
 def hub_motion(W, l, tire):
@@ -216,14 +230,16 @@ def hub_motion(W, l, tire):
 
 
 @_kernel(inline="always", **FAST)
-def tire_on_chassis(W, l, tire):
-    """Force of one tire, its moment about G and its axle torque, into the tire's rows."""
+def tire_on_chassis(W, l, tire, listing_direction):
+    """Force of one tire on the plane, its moment about G and its axle torque, into the
+    tire's rows (``listing_direction``: see ``tire.contact_force``)."""
     gx_, gy_, gz_, hx, hy, hz, vx, vy, vz = hub_motion(W, l, tire)
     row = SIDE_ROWS + SIDE_STRIDE * (tire // 3)
     ux = W[(row + SIDE.axle_x) * LANES + l]
     uy = W[(row + SIDE.axle_y) * LANES + l]
     uz = W[(row + SIDE.axle_z) * LANES + l]
-    fx, fy, fz, rx, ry, rz, f_stop, load, in_contact = tire_contact(W, l, row, hx, hy, hz, vx, vy, vz)
+    fx, fy, fz, rx, ry, rz, f_stop, load, in_contact = tire_contact(W, l, row, hx, hy, hz, vx, vy, vz,
+                                                                    listing_direction)
     # the contact point from G: (H - G) + rho
     cx = gx_ + rx
     cy = gy_ + ry
@@ -511,9 +527,21 @@ def derivative_block(W):
         for l in range(LANES):
             kinematics(W, l, False)
     if plane:
-        for tire in range(6):
-            for l in range(LANES):
-                tire_on_chassis(W, l, tire)
+        # the listing's rolling direction costs two square roots and divisions per tire:
+        # computed only in blocks where some lane rolls along it
+        listing_direction = False
+        for l in range(LANES):
+            for side in range(2):
+                listing_direction |= ((W[DERIVED.tread_rolling * LANES + l] == 0.0)
+                                      | (W[(SIDE_ROWS + SIDE_STRIDE * side + SIDE.inv_tread) * LANES + l] == 0.0))
+        if listing_direction:
+            for tire in range(6):
+                for l in range(LANES):
+                    tire_on_chassis(W, l, tire, True)
+        else:
+            for tire in range(6):
+                for l in range(LANES):
+                    tire_on_chassis(W, l, tire, False)
     touching = False
     for l in range(LANES):
         for row in HULL:

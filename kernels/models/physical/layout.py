@@ -101,7 +101,9 @@ SIDE = namedtuple("SideRows", (
     "extent_in",                         # E = o . d
     "stop_arm_x", "stop_arm_y", "stop_arm_z",  # moment of a unit rim-stop force: -phi o_t x n
     "stop_axle_arm",                     # its part along the axle, u . (-phi o_t x n)
-))(*range(15))
+    "tread_x", "tread_y", "tread_z",     # t = u x n on the plane (its sign is immaterial)
+    "inv_tread",                         # 1 / |t|, 0 where |t|^2 <= 1e-12 (a tire on its side)
+))(*range(19))
 """Offsets within one side's rows; side s's rows start at ``SIDE_ROWS + SIDE_STRIDE * s``."""
 SIDE_STRIDE = len(SIDE)
 SIDE_ROWS = _rows.span(2 * SIDE_STRIDE)

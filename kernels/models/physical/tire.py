@@ -22,7 +22,8 @@ _TINY_SQ = 1e-24
 def side_shape(ux, uy, uz, dx, dy, dz, radius, half_width, torus, disc):
     """The undeformed lowest point of a side's tires from their hubs, o (in, global), and
     the tire's extent below the hub E = o . d (in), for the unit axle (ux, uy, uz) and the
-    unit "down" (dx, dy, dz). Sphere unless torus or disc is 1."""
+    unit "down" (dx, dy, dz). Sphere unless torus or disc is 1. Also s^2 = 1 - (u . d)^2
+    and 1 / s (0 where s <= 1e-12): s = |u x d|, the length of the tread's direction."""
     c = ux * dx + uy * dy + uz * dz
     s_sq = 1.0 - c * c
     s = math.sqrt(s_sq if s_sq > 0.0 else 0.0)
@@ -45,7 +46,7 @@ def side_shape(ux, uy, uz, dx, dy, dz, radius, half_width, torus, disc):
     oy = radius * ey + half_width * sigma * uy if disc else oy
     oz = radius * ez + half_width * sigma * uz if disc else oz
     extent = radius * s + half_width * abs(c) if disc else extent
-    return ox, oy, oz, extent
+    return ox, oy, oz, extent, s_sq, inv_s
 
 
 @njit(inline="always", **FAST)
@@ -64,12 +65,17 @@ def stop_arm(ox, oy, oz, ux, uy, uz, nx, ny, nz, rim_fraction):
 
 
 @njit(inline="always", **FAST)
-def contact_force(W, l, side_row, vx, vy, vz, nx, ny, nz, deflection, rx, ry, rz, extent):
+def contact_force(W, l, side_row, vx, vy, vz, nx, ny, nz, deflection, rx, ry, rz, extent, tx, ty, tz,
+                  inv_t, listing_direction):
     """The listing's tire law at one contact: normal force along the unit normal n (lbf,
     its damper on the hub's velocity v along n, in/s), the rim stop, and the listing's
     friction in the plane normal to n, for a tire of the side starting at ``side_row``
     deflected by ``deflection`` (in) with its contact point at rho = (rx, ry, rz) from
-    the hub (in, global) and extent ``extent`` (in) below the hub along -n.
+    the hub (in, global) and extent ``extent`` (in) below the hub along -n. t is the
+    tread's direction u x n (either sign) and inv_t 1 / |t| (``tread_direction``).
+    ``listing_direction`` (a constant) False: no lane of the block rolls along the
+    listing's direction (each has the tread option and a tread direction), so its norm,
+    two square roots and divisions per tire, is not computed.
 
     Returns the force (lbf, global), the rim stop's part of the normal force (lbf; it
     acts at the rim's contact point), the normal force (lbf) and whether it touches.
@@ -116,28 +122,28 @@ def contact_force(W, l, side_row, vx, vy, vz, nx, ny, nz, deflection, rx, ry, rz
     px = ay * rz - az * ry
     py = az * rx - ax * rz
     pz = ax * ry - ay * rx
-    along_n = px * nx + py * ny + pz * nz
-    px = px - along_n * nx
-    py = py - along_n * ny
-    pz = pz - along_n * nz
-    p_sq = px * px + py * py + pz * pz
-    p_norm = math.sqrt(p_sq)
-    inv_p = 1.0 / p_norm if p_sq > _TINY_SQ else 0.0
+    # tread: the tire rolls only along its tread, t = u x n, at the tread's speed
+    # -(w x rho) . t (t . n = 0, so w x rho's part along n does not count), the sign
+    # choosing +-t (a tire lying on its side, |u x n| ~ 0, keeps the listing's direction)
+    tread_speed = -(px * tx + py * ty + pz * tz) * inv_t
+    sign_t = -inv_t if tread_speed < 0.0 else inv_t  # so +-t gives the same r below
+    # listing: along w x rho projected on the ground; computed only where some lane of
+    # the block needs it, and a tread lane's values do not depend on whether it is
+    p_norm = 0.0
+    inv_p = 0.0
+    if listing_direction:
+        along_n = px * nx + py * ny + pz * nz
+        px = px - along_n * nx
+        py = py - along_n * ny
+        pz = pz - along_n * nz
+        p_sq = px * px + py * py + pz * pz
+        p_norm = math.sqrt(p_sq)
+        inv_p = 1.0 / p_norm if p_sq > _TINY_SQ else 0.0
     r_x = -px * inv_p
     r_y = -py * inv_p
     r_z = -pz * inv_p
     v_roll = p_norm if spinning else 0.0
-    # tread: the tire rolls only along its tread, t = u x n, at the tread's speed
-    # -(w x rho) . t, the sign choosing +-t (a tire lying on its side, |u x n| ~ 0, keeps
-    # the listing's direction)
-    tx = uy * nz - uz * ny
-    ty = uz * nx - ux * nz
-    tz = ux * ny - uy * nx
-    t_sq = tx * tx + ty * ty + tz * tz
-    inv_t = 1.0 / math.sqrt(t_sq) if t_sq > 1e-12 else 0.0
-    tread_speed = -(px * tx + py * ty + pz * tz) * inv_t  # p is w x rho along the ground when spinning
-    sign_t = -inv_t if tread_speed < 0.0 else inv_t
-    tread = (W[DERIVED.tread_rolling * LANES + l] != 0.0) & (t_sq > 1e-12)
+    tread = (W[DERIVED.tread_rolling * LANES + l] != 0.0) & (inv_t > 0.0)
     r_x = tx * sign_t if tread else r_x
     r_y = ty * sign_t if tread else r_y
     r_z = tz * sign_t if tread else r_z
@@ -164,7 +170,18 @@ def contact_force(W, l, side_row, vx, vy, vz, nx, ny, nz, deflection, rx, ry, rz
 
 
 @njit(inline="always", **FAST)
-def tire_contact(W, l, side_row, hx, hy, hz, vx, vy, vz):
+def tread_direction(ux, uy, uz, nx, ny, nz, s_sq, inv_s):
+    """The tread's direction t = u x n for the unit axle u and ground normal n, and 1 / |t|
+    (0 where |t|^2 <= 1e-12: a tire lying on its side, which keeps the listing's
+    rolling direction), from ``side_shape``'s s^2 and 1 / s for d = -n: |u x n| = s."""
+    tx = uy * nz - uz * ny
+    ty = uz * nx - ux * nz
+    tz = ux * ny - uy * nx
+    return tx, ty, tz, (inv_s if s_sq > 1e-12 else 0.0)
+
+
+@njit(inline="always", **FAST)
+def tire_contact(W, l, side_row, hx, hy, hz, vx, vy, vz, listing_direction):
     """Force of the ground plane on one tire and its lever from the hub, global frame (z down).
 
     Parameters: lane l of the work array, the first row of the tire's side (its axle,
@@ -207,8 +224,14 @@ def tire_contact(W, l, side_row, hx, hy, hz, vx, vy, vz):
     tilt_rate = W[DERIVED.tilt_rate_rad_per_s * LANES + l]
     vy = vy - tilt_rate * (hz + rz)
     vz = vz + tilt_rate * (hy + ry)
-    fx, fy, fz, f_stop, f_nor, in_contact = contact_force(W, l, side_row, vx, vy, vz, nx, ny, nz,
-                                                          deflection, rx, ry, rz, extent)
+    # the side's tread direction on the plane (``kinematics``): the listing's vertical
+    # normal, which reverses below the ground, gives -t or t, and either gives the same
+    # rolling direction and speed
+    fx, fy, fz, f_stop, f_nor, in_contact = contact_force(
+        W, l, side_row, vx, vy, vz, nx, ny, nz, deflection, rx, ry, rz, extent,
+        W[(side_row + SIDE.tread_x) * LANES + l], W[(side_row + SIDE.tread_y) * LANES + l],
+        W[(side_row + SIDE.tread_z) * LANES + l], W[(side_row + SIDE.inv_tread) * LANES + l],
+        listing_direction)
     load = f_nor if ground_normal else -fz
     # stop_arm's moment is for the normal above the ground; the listing's reverses below it
     return fx, fy, fz, rx, ry, rz, (f_stop if ground_normal else -n_z_listing * f_stop), load, in_contact
@@ -227,7 +250,7 @@ def surface_tire_contact(W, l, side_row, distance, nx, ny, nz, exists, vx, vy, v
     ux = W[(side_row + SIDE.axle_x) * LANES + l]
     uy = W[(side_row + SIDE.axle_y) * LANES + l]
     uz = W[(side_row + SIDE.axle_z) * LANES + l]
-    ox, oy, oz, extent = side_shape(ux, uy, uz, -nx, -ny, -nz, W[P.tire_radius_in * LANES + l],
+    ox, oy, oz, extent, s_sq, inv_s = side_shape(ux, uy, uz, -nx, -ny, -nz, W[P.tire_radius_in * LANES + l],
                                     W[DERIVED.tire_half_width_in * LANES + l],
                                     W[DERIVED.torus * LANES + l] != 0.0, W[DERIVED.disc * LANES + l] != 0.0)
     deflection = extent - distance
@@ -235,8 +258,10 @@ def surface_tire_contact(W, l, side_row, distance, nx, ny, nz, exists, vx, vy, v
     rx = ox + deflection * nx
     ry = oy + deflection * ny
     rz = oz + deflection * nz
+    tx, ty, tz, inv_t = tread_direction(ux, uy, uz, nx, ny, nz, s_sq, inv_s)
     fx, fy, fz, f_stop, f_nor, in_contact = contact_force(W, l, side_row, vx, vy, vz, nx, ny, nz,
-                                                          deflection, rx, ry, rz, extent)
+                                                          deflection, rx, ry, rz, extent, tx, ty, tz, inv_t,
+                                                          True)
     arm_x, arm_y, arm_z, _ = stop_arm(ox, oy, oz, ux, uy, uz, nx, ny, nz, W[DERIVED.rim_fraction * LANES + l])
     mx = (ry * fz - rz * fy) + f_stop * arm_x
     my = (rz * fx - rx * fz) + f_stop * arm_y
