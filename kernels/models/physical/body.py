@@ -527,7 +527,7 @@ def derivative_block(W):
         for l in range(LANES):
             kinematics(W, l, False)
     if plane:
-        # the listing's rolling direction costs two square roots and divisions per tire:
+        # the listing's rolling direction costs a square root and a division per tire:
         # computed only in blocks where some lane rolls along it
         listing_direction = False
         for l in range(LANES):

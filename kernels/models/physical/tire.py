@@ -75,7 +75,7 @@ def contact_force(W, l, side_row, vx, vy, vz, nx, ny, nz, deflection, rx, ry, rz
     tread's direction u x n (either sign) and inv_t 1 / |t| (``tread_direction``).
     ``listing_direction`` (a constant) False: no lane of the block rolls along the
     listing's direction (each has the tread option and a tread direction), so its norm,
-    two square roots and divisions per tire, is not computed.
+    a square root and a division per tire, is not computed.
 
     Returns the force (lbf, global), the rim stop's part of the normal force (lbf; it
     acts at the rim's contact point), the normal force (lbf) and whether it touches.
