@@ -59,10 +59,14 @@ def hull_forces(W, l, plank, gx, gy, gz, vx, vy, vz):
     v_sat = W[P.hull_friction_saturation_speed_ips * LANES + l]
     tilt_rate = W[DERIVED.tilt_rate_rad_per_s * LANES + l]
     heightfield = W[DERIVED.heightfield * LANES + l] != 0.0
-    # a plank slot's surface is the lane's if it holds one of its planks; the plane and
-    # the heightfield are, as the lane's ground is one or the other
-    surface_is_lanes = (plank_exists(W, l, plank if plank >= 0 else 0) if plank >= 0 else True) & (
-        heightfield if plank == HEIGHTFIELD_SURFACE else not (heightfield & (plank < 0)))
+    # the surface (a constant) is the lane's: a plank slot holding one of its planks, or
+    # the one of the plane and the heightfield its ground is
+    if plank >= 0:
+        surface_is_lanes = plank_exists(W, l, plank)
+    elif plank == HEIGHTFIELD_SURFACE:
+        surface_is_lanes = heightfield
+    else:
+        surface_is_lanes = not heightfield
     on = (W[DERIVED.hull_contact * LANES + l] != 0.0) & surface_is_lanes
     fsx = fsy = fsz = msx = msy = msz = 0.0
     for k in range(8):
