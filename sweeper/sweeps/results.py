@@ -94,11 +94,12 @@ def _names(codes, names):
                                           pa.array(list(names), pa.string())).cast(pa.string())
 
 
-
 def _dictionary_encoded(name):
-    """Inputs repeat across a sweep; summary floats rarely do, and trying a dictionary on
-    them costs more time than it saves space."""
+    """Whether a result column is written dictionary-encoded: the text columns and the
+    inputs, which repeat across a sweep; not the summary floats, which rarely do (trying
+    a dictionary on them costs more time than it saves space)."""
     return name in STRING_COLUMNS or (name not in SUMMARY_COLUMNS and name != "rollout_id")
+
 
 METADATA_KEY = b"rollover_sweeper"
 """Key of the sweep's metadata (JSON) in a part's Parquet schema metadata."""
