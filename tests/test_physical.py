@@ -395,13 +395,13 @@ def test_each_attitude_runs_its_own_code_when_both_come_from_the_cache(tmp_path)
 
 # ---- a row does not depend on the vehicles beside it ------------------------------------
 
-def test_a_tread_rollout_is_the_same_beside_a_listing_rolling_one():
-    """Blocks where some lane rolls along the listing's direction compute its norm, and
-    blocks where none does skip it; a tread-rolling vehicle's row must be the same bits in
-    both (and so whatever the batch it is in)."""
+@pytest.mark.parametrize("listing_option", ["option_rolling_direction", "option_tire_normal"])
+def test_a_rollout_is_the_same_beside_one_that_takes_a_listing_choice(listing_option):
+    """Blocks where some lane takes the listing's rolling direction or its vertical normal
+    compute them and choose per lane, and blocks where none does skip them; a vehicle
+    taking neither must get the same bits in both (and so whatever the batch it is in)."""
     tread = Rollout("jturn", 1.05, model="physical", integrator="euler")
-    listing = Rollout("lane_change", 0.9, {"option_rolling_direction": 0.0}, model="physical",
-                      integrator="euler")
+    listing = Rollout("lane_change", 0.9, {listing_option: 0.0}, model="physical", integrator="euler")
     alone = simulate([tread])
     beside = simulate([tread, listing])
     numbers = alone.select_dtypes("number").columns

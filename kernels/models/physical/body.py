@@ -230,16 +230,16 @@ def hub_motion(W, l, tire):
 
 
 @_kernel(inline="always", **FAST)
-def tire_on_chassis(W, l, tire, listing_direction):
+def tire_on_chassis(W, l, tire, listing):
     """Force of one tire on the plane, its moment about G and its axle torque, into the
-    tire's rows (``listing_direction``: see ``tire.contact_force``)."""
+    tire's rows (``listing``: see ``tire.tire_contact``)."""
     gx_, gy_, gz_, hx, hy, hz, vx, vy, vz = hub_motion(W, l, tire)
     row = SIDE_ROWS + SIDE_STRIDE * (tire // 3)
     ux = W[(row + SIDE.axle_x) * LANES + l]
     uy = W[(row + SIDE.axle_y) * LANES + l]
     uz = W[(row + SIDE.axle_z) * LANES + l]
     fx, fy, fz, rx, ry, rz, f_stop, load, in_contact = tire_contact(W, l, row, hx, hy, hz, vx, vy, vz,
-                                                                    listing_direction)
+                                                                    listing)
     # the contact point from G: (H - G) + rho
     cx = gx_ + rx
     cy = gy_ + ry
@@ -527,14 +527,17 @@ def derivative_block(W):
         for l in range(LANES):
             kinematics(W, l, False)
     if plane:
-        # the listing's rolling direction costs a square root and a division per tire:
-        # computed only in blocks where some lane rolls along it
-        listing_direction = False
+        # the listing's rolling direction costs a square root and a division per tire,
+        # and its vertical normal a dozen selections: computed only in blocks where some
+        # lane takes one of them (or drives on the heightfield, where the plane gives 0)
+        listing = False
         for l in range(LANES):
+            listing |= ((W[DERIVED.tread_rolling * LANES + l] == 0.0)
+                        | (W[DERIVED.ground_normal * LANES + l] == 0.0)
+                        | (W[DERIVED.heightfield * LANES + l] != 0.0))
             for side in range(2):
-                listing_direction |= ((W[DERIVED.tread_rolling * LANES + l] == 0.0)
-                                      | (W[(SIDE_ROWS + SIDE_STRIDE * side + SIDE.inv_tread) * LANES + l] == 0.0))
-        if listing_direction:
+                listing |= W[(SIDE_ROWS + SIDE_STRIDE * side + SIDE.inv_tread) * LANES + l] == 0.0
+        if listing:
             for tire in range(6):
                 for l in range(LANES):
                     tire_on_chassis(W, l, tire, True)

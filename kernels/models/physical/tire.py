@@ -128,7 +128,9 @@ def contact_force(W, l, side_row, vx, vy, vz, nx, ny, nz, deflection, rx, ry, rz
     tread_speed = -(px * tx + py * ty + pz * tz) * inv_t
     sign_t = -inv_t if tread_speed < 0.0 else inv_t  # so +-t gives the same r below
     # listing: along w x rho projected on the ground; computed only where some lane of
-    # the block needs it, and a tread lane's values do not depend on whether it is
+    # the block needs it, and a tread lane's values do not depend on whether it is (the
+    # choice below stays in either kind of block: without it LLVM fuses the tread's
+    # multiplies and adds differently)
     p_norm = 0.0
     inv_p = 0.0
     if listing_direction:
@@ -181,7 +183,7 @@ def tread_direction(ux, uy, uz, nx, ny, nz, s_sq, inv_s):
 
 
 @njit(inline="always", **FAST)
-def tire_contact(W, l, side_row, hx, hy, hz, vx, vy, vz, listing_direction):
+def tire_contact(W, l, side_row, hx, hy, hz, vx, vy, vz, listing):
     """Force of the ground plane on one tire and its lever from the hub, global frame (z down).
 
     Parameters: lane l of the work array, the first row of the tire's side (its axle,
@@ -192,6 +194,11 @@ def tire_contact(W, l, side_row, hx, hy, hz, vx, vy, vz, listing_direction):
     (in), the rim stop's part of the normal force (lbf, signed for ``stop_arm``'s normal
     above the ground: it acts at the rim's contact point, not at C), the reported load
     (lbf) and whether the tire touches the ground.
+
+    ``listing`` (a constant) False: no lane of the block takes any of the listing's
+    choices here (its vertical normal, its rolling direction: ``contact_force``) or
+    drives on the heightfield, so their selections are not computed; a lane that takes
+    none of them gets the same values either way.
     """
     ox = W[(side_row + SIDE.offset_x) * LANES + l]
     oy = W[(side_row + SIDE.offset_y) * LANES + l]
@@ -203,22 +210,30 @@ def tire_contact(W, l, side_row, hx, hy, hz, vx, vy, vz, listing_direction):
     nz_g = W[DERIVED.normal_z * LANES + l]
     tan_slope = W[DERIVED.tan_slope * LANES + l]
 
-    # the listing's frame: vertical, reversing when the hub is below the ground (its
-    # ground has no cross-slope: check_parameters)
-    rho_z_listing = -tan_slope * hx - hz
-    n_z_listing = -1.0 if rho_z_listing > 0.0 else 1.0
-    dist_listing = abs(rho_z_listing)
     dist_ground = hx * nx_g + hy * ny_g + hz * nz_g  # the plane passes through the origin
-    nx = nx_g if ground_normal else 0.0
-    ny = ny_g if ground_normal else 0.0
-    nz = nz_g if ground_normal else n_z_listing
-    dist = dist_ground if ground_normal else dist_listing
-    deflection = extent - dist
-    deflection = -1.0 if W[DERIVED.heightfield * LANES + l] != 0.0 else deflection  # no plane there
-    # C = P pushed back onto the plane (o - delta d), or the listing's vertical lever
-    rx = ox + deflection * nx_g if ground_normal else ox
-    ry = oy + deflection * ny_g if ground_normal else oy
-    rz = oz + deflection * nz_g if ground_normal else rho_z_listing
+    nx, ny, nz = nx_g, ny_g, nz_g
+    deflection = extent - dist_ground
+    # C = P pushed back onto the plane (o - delta d)
+    rx = ox + deflection * nx_g
+    ry = oy + deflection * ny_g
+    rz = oz + deflection * nz_g
+    n_z_listing = 1.0
+    if listing:
+        # the listing's frame: vertical, reversing when the hub is below the ground (its
+        # ground has no cross-slope: check_parameters), and its vertical lever; chosen
+        # after the ground's values are computed as above, so that a lane on the ground
+        # gets the same bits here as in a block that has no listing lane (LLVM fuses
+        # multiplies and adds differently across a choice)
+        rho_z_listing = -tan_slope * hx - hz
+        n_z_listing = -1.0 if rho_z_listing > 0.0 else 1.0
+        nx = nx_g if ground_normal else 0.0
+        ny = ny_g if ground_normal else 0.0
+        nz = nz_g if ground_normal else n_z_listing
+        deflection = deflection if ground_normal else extent - abs(rho_z_listing)
+        rx = rx if ground_normal else ox
+        ry = ry if ground_normal else oy
+        rz = rz if ground_normal else rho_z_listing
+        deflection = -1.0 if W[DERIVED.heightfield * LANES + l] != 0.0 else deflection  # no plane there
     # a tilt table's surface at C moves at w_t (0, C_z, -C_y) (it turns by -w_t about x):
     # the contact feels the hub's velocity relative to it
     tilt_rate = W[DERIVED.tilt_rate_rad_per_s * LANES + l]
@@ -231,7 +246,9 @@ def tire_contact(W, l, side_row, hx, hy, hz, vx, vy, vz, listing_direction):
         W, l, side_row, vx, vy, vz, nx, ny, nz, deflection, rx, ry, rz, extent,
         W[(side_row + SIDE.tread_x) * LANES + l], W[(side_row + SIDE.tread_y) * LANES + l],
         W[(side_row + SIDE.tread_z) * LANES + l], W[(side_row + SIDE.inv_tread) * LANES + l],
-        listing_direction)
+        listing)
+    if not listing:
+        return fx, fy, fz, rx, ry, rz, f_stop, f_nor, in_contact
     load = f_nor if ground_normal else -fz
     # stop_arm's moment is for the normal above the ground; the listing's reverses below it
     return fx, fy, fz, rx, ry, rz, (f_stop if ground_normal else -n_z_listing * f_stop), load, in_contact
