@@ -237,6 +237,39 @@ def test_a_heightfield_sampled_from_a_plane_is_the_plane():
     assert a["y_in"].min() > -690  # the run stays on the grid
 
 
+def test_an_overturn_on_a_heightfield_sampled_from_a_plane_is_the_overturn_on_the_plane():
+    """The hull on the heightfield: a J-turn at peak 1.3 overturns on the plane (grade 3
+    deg, cross-slope 8 deg) and its hull strikes it (without hull contact the states
+    differ by far more than 1 % of their scale), and on the heightfield sampled from that
+    plane the states stay within 1e-9 of each state's scale of the plane's (measured
+    1.3e-11: the two paths' 5e-14 rounding difference, grown through the impacts; a hull
+    that missed the heightfield would differ like the run without hull contact)."""
+    plane = Terrain("plane", 3.0, 8.0)
+    field = Terrain("heightfield", heightfield=_plane_heightfield(3.0, 8.0))
+    runs = [trajectory(Rollout("jturn", 1.3, overrides, model="physical", terrain=t), every=10)
+            for t, overrides in ((plane, {}), (field, {}), (plane, {"option_hull_contact": 0.0}))]
+    names = list(variant("physical").state_names)
+    on_plane, on_field, no_hull = (run[names].to_numpy() for run in runs)
+    scale = np.maximum(np.abs(on_plane).max(axis=0), 1.0)
+    assert (np.abs(on_plane - no_hull).max(axis=0) / scale).max() > 0.01
+    assert (np.abs(on_plane - on_field).max(axis=0) / scale).max() <= 1e-9
+    assert simulate([Rollout("jturn", 1.3, {}, model="physical", terrain=field)]).status.iloc[0] == "overturned"
+
+
+def test_a_heightfield_rollout_is_the_same_beside_another():
+    """A block computes a hull corner's heightfield contact only where some lane's corner
+    is below the ground: an overturning vehicle's row must be the same bits alone and
+    beside another whose corners strike at other times."""
+    field = Terrain("heightfield", heightfield=_plane_heightfield(3.0, 8.0))
+    overturning = Rollout("jturn", 1.3, {}, model="physical", terrain=field)
+    other = Rollout("lane_change", 1.4, {}, model="physical", terrain=field)
+    alone = simulate([overturning])
+    beside = simulate([overturning, other])
+    numbers = alone.select_dtypes("number").columns
+    np.testing.assert_array_equal(beside[numbers].to_numpy()[0], alone[numbers].to_numpy()[0])
+    assert beside.status.iloc[1] != "finished"
+
+
 def test_a_heightfields_bump_lifts_the_wheels_that_cross_it():
     """A smooth 1 in bump across the path (a cosine over 8 in at x = 60 in) on a 0.5 in
     grid: driving over it, G rises, by less than the bump (each axle lifts it by a part

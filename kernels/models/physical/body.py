@@ -23,7 +23,13 @@ from ...throttle import throttle_at
 from ...trig import sin_cos
 from ..thesis.motor import motor_torque
 from .attitude import euler_matrix, euler_rates, quaternion_matrix, quaternion_rates, reported_roll_pitch
-from .hull import HEIGHTFIELD_SURFACE, hull_forces, lowest_corner_height
+from .hull import (
+    corner_from_g,
+    heightfield_corner_forces,
+    heightfield_corner_inside,
+    hull_forces,
+    lowest_corner_height,
+)
 from .layout import (
     ATTITUDE,
     ATTITUDE_RATE,
@@ -47,7 +53,7 @@ from .layout import (
     state_rows,
 )
 from .parameters import N_PLANKS
-from .terrain import heightfield_cell, heightfield_corners, plank_near, tilt_plane
+from .terrain import GATE_MARGIN_IN, heightfield_cell, heightfield_corners, plank_near, tilt_plane
 from .tire import (
     heightfield_tire_contact,
     plank_tire_contact,
@@ -470,7 +476,8 @@ def plank_block(W):
                                       W[Y.z_in * LANES + l], W[DERIVED.normal_x * LANES + l],
                                       W[DERIVED.normal_y * LANES + l], W[DERIVED.normal_z * LANES + l])
         hull_near |= ((W[DERIVED.hull_contact * LANES + l] != 0.0)
-                      & (height < W[(PLANK_ROWS + PLANK_STRIDE * plank + PLANK.height_in) * LANES + l]))
+                      & (height < W[(PLANK_ROWS + PLANK_STRIDE * plank + PLANK.height_in) * LANES + l]
+                         + GATE_MARGIN_IN))
     if hull_near:
         for l in range(LANES):
             hull_forces(W, l, plank, W[Y.x_in * LANES + l], W[Y.y_in * LANES + l], W[Y.z_in * LANES + l],
@@ -498,12 +505,23 @@ def heightfield_block(W, only):
     for l in range(LANES):
         height = lowest_corner_height(W, l, W[Y.x_in * LANES + l], W[Y.y_in * LANES + l],
                                       W[Y.z_in * LANES + l], 0.0, 0.0, -1.0)
-        hull_near |= (W[DERIVED.hull_contact * LANES + l] != 0.0) & (height < top)
+        hull_near |= (W[DERIVED.hull_contact * LANES + l] != 0.0) & (height < top + GATE_MARGIN_IN)
     if hull_near:
-        for l in range(LANES):
-            hull_forces(W, l, HEIGHTFIELD_SURFACE, W[Y.x_in * LANES + l], W[Y.y_in * LANES + l],
-                        W[Y.z_in * LANES + l], W[XD * LANES + l], W[(XD + 1) * LANES + l],
-                        W[(XD + 2) * LANES + l])
+        # a corner at a time, like a tire: its cell, then its force only in blocks where
+        # some lane's corner is below the heightfield
+        for k in range(8):
+            for l in range(LANES):
+                rx, ry, _ = corner_from_g(W, l, k)
+                heightfield_cell(W, l, W[Y.x_in * LANES + l] + rx, W[Y.y_in * LANES + l] + ry, n_x, n_y,
+                                 x0, y0, inv_spacing)
+            heightfield_corners(W)
+            inside = False
+            for l in range(LANES):
+                inside |= heightfield_corner_inside(W, l, W[Y.z_in * LANES + l])
+            if inside:
+                for l in range(LANES):
+                    heightfield_corner_forces(W, l, k, W[Y.z_in * LANES + l], W[XD * LANES + l],
+                                              W[(XD + 1) * LANES + l], W[(XD + 2) * LANES + l], inv_spacing)
 
 
 @_kernel(**FAST)
@@ -554,7 +572,7 @@ def derivative_block(W):
             height = lowest_corner_height(W, l, W[Y.x_in * LANES + l], W[Y.y_in * LANES + l],
                                           W[Y.z_in * LANES + l], W[DERIVED.normal_x * LANES + l],
                                           W[DERIVED.normal_y * LANES + l], W[DERIVED.normal_z * LANES + l])
-            touching |= (W[DERIVED.hull_contact * LANES + l] != 0.0) & (height < 0.0)
+            touching |= (W[DERIVED.hull_contact * LANES + l] != 0.0) & (height < GATE_MARGIN_IN)
     if touching:  # the hull's forces only in blocks where some lane's hull meets the ground
         for l in range(LANES):
             hull_forces(W, l, -1, W[Y.x_in * LANES + l], W[Y.y_in * LANES + l], W[Y.z_in * LANES + l],

@@ -12,11 +12,14 @@ from numba import njit
 
 from ...flags import FAST
 from ...layout import LANES
-from .layout import ATTITUDE, ATTITUDE_RATE, CORNER_FROM_G, DERIVED, HULL, P
-from .terrain import heightfield_distance, plank_distance, plank_exists
-
-HEIGHTFIELD_SURFACE = -2
-"""``hull_forces``'s surface code for the heightfield."""
+from .layout import ATTITUDE, ATTITUDE_RATE, CORNER_FROM_G, DERIVED, HULL, HULL_CORNER, P
+from .terrain import (
+    GATE_MARGIN_IN,
+    heightfield_cell_distance,
+    heightfield_cell_height,
+    plank_distance,
+    plank_exists,
+)
 
 
 @njit(inline="always", **FAST)
@@ -41,9 +44,9 @@ def lowest_corner_height(W, l, gx, gy, gz, nx, ny, nz):
 @njit(inline="always", **FAST)
 def hull_forces(W, l, plank, gx, gy, gz, vx, vy, vz):
     """Add the corners' forces (lbf) and moments about G (in*lbf), global, on the plane
-    (``plank`` = -1), on the batch's heightfield (``HEIGHTFIELD_SURFACE``) or on plank
-    ``plank`` (>= 0), to rows HULL, for G at (gx, gy, gz) (in) moving at (vx, vy, vz)
-    (in/s), global."""
+    (``plank`` = -1) or on plank ``plank`` (>= 0), to rows HULL, for G at (gx, gy, gz)
+    (in) moving at (vx, vy, vz) (in/s), global (the heightfield's:
+    ``heightfield_corner_forces``)."""
     a11, a12, a13 = W[ATTITUDE.a11 * LANES + l], W[ATTITUDE.a12 * LANES + l], W[ATTITUDE.a13 * LANES + l]
     a21, a22, a23 = W[ATTITUDE.a21 * LANES + l], W[ATTITUDE.a22 * LANES + l], W[ATTITUDE.a23 * LANES + l]
     a31, a32, a33 = W[ATTITUDE.a31 * LANES + l], W[ATTITUDE.a32 * LANES + l], W[ATTITUDE.a33 * LANES + l]
@@ -61,12 +64,7 @@ def hull_forces(W, l, plank, gx, gy, gz, vx, vy, vz):
     heightfield = W[DERIVED.heightfield * LANES + l] != 0.0
     # the surface (a constant) is the lane's: a plank slot holding one of its planks, or
     # the one of the plane and the heightfield its ground is
-    if plank >= 0:
-        surface_is_lanes = plank_exists(W, l, plank)
-    elif plank == HEIGHTFIELD_SURFACE:
-        surface_is_lanes = heightfield
-    else:
-        surface_is_lanes = not heightfield
+    surface_is_lanes = plank_exists(W, l, plank) if plank >= 0 else not heightfield
     on = (W[DERIVED.hull_contact * LANES + l] != 0.0) & surface_is_lanes
     fsx = fsy = fsz = msx = msy = msz = 0.0
     for k in range(8):
@@ -79,10 +77,7 @@ def hull_forces(W, l, plank, gx, gy, gz, vx, vy, vz):
         cvx = vx + (d11 * sx + d12 * sy + d13 * sz)
         cvy = vy + (d21 * sx + d22 * sy + d23 * sz)
         cvz = vz + (d31 * sx + d32 * sy + d33 * sz)
-        if plank == HEIGHTFIELD_SURFACE:
-            distance, nx, ny, nz = heightfield_distance(W, gx + rx, gy + ry, gz + rz)
-            depth = -distance
-        elif plank < 0:
+        if plank < 0:
             nx, ny, nz = pnx, pny, pnz
             depth = -((gx + rx) * nx + (gy + ry) * ny + (gz + rz) * nz)
             cvy = cvy - tilt_rate * (gz + rz)  # relative to a tilt table's surface
@@ -90,17 +85,7 @@ def hull_forces(W, l, plank, gx, gy, gz, vx, vy, vz):
         else:
             distance, nx, ny, nz = plank_distance(W, l, plank, gx + rx, gy + ry, gz + rz)
             depth = -distance
-        v_n = cvx * nx + cvy * ny + cvz * nz
-        f_n = stiffness * depth - damping * v_n
-        f_n = f_n if f_n > 0.0 else 0.0
-        tx = cvx - v_n * nx
-        ty = cvy - v_n * ny
-        tz = cvz - v_n * nz
-        speed = math.sqrt(tx * tx + ty * ty + tz * tz)
-        scale = -mu * f_n / (speed if speed > v_sat else v_sat)
-        fx = f_n * nx + scale * tx
-        fy = f_n * ny + scale * ty
-        fz = f_n * nz + scale * tz
+        fx, fy, fz = corner_force(depth, nx, ny, nz, cvx, cvy, cvz, stiffness, damping, mu, v_sat)
         touching = on & (depth > 0.0)
         fsx = fsx + fx if touching else fsx
         fsy = fsy + fy if touching else fsy
@@ -114,3 +99,82 @@ def hull_forces(W, l, plank, gx, gy, gz, vx, vy, vz):
     W[HULL.mx_g_in_lbf * LANES + l] += msx
     W[HULL.my_g_in_lbf * LANES + l] += msy
     W[HULL.mz_g_in_lbf * LANES + l] += msz
+
+
+@njit(inline="always", **FAST)
+def corner_force(depth, nx, ny, nz, cvx, cvy, cvz, stiffness, damping, mu, v_sat):
+    """Force (lbf, global) on a hull corner ``depth`` (in) inside a surface whose unit
+    outward normal is n, moving at cv (in/s) relative to it: a penalty spring-damper
+    (never pulling) and Coulomb friction regularized below the speed v_sat (in/s)."""
+    v_n = cvx * nx + cvy * ny + cvz * nz
+    f_n = stiffness * depth - damping * v_n
+    f_n = f_n if f_n > 0.0 else 0.0
+    tx = cvx - v_n * nx
+    ty = cvy - v_n * ny
+    tz = cvz - v_n * nz
+    speed = math.sqrt(tx * tx + ty * ty + tz * tz)
+    scale = -mu * f_n / (speed if speed > v_sat else v_sat)
+    return f_n * nx + scale * tx, f_n * ny + scale * ty, f_n * nz + scale * tz
+
+
+@njit(inline="always", **FAST)
+def corner_from_g(W, l, k):
+    """Hull corner k from G (in, global), into rows HULL_CORNER; returns it."""
+    sx = W[(CORNER_FROM_G + 3 * k) * LANES + l]
+    sy = W[(CORNER_FROM_G + 3 * k + 1) * LANES + l]
+    sz = W[(CORNER_FROM_G + 3 * k + 2) * LANES + l]
+    rx = W[ATTITUDE.a11 * LANES + l] * sx + W[ATTITUDE.a12 * LANES + l] * sy + W[ATTITUDE.a13 * LANES + l] * sz
+    ry = W[ATTITUDE.a21 * LANES + l] * sx + W[ATTITUDE.a22 * LANES + l] * sy + W[ATTITUDE.a23 * LANES + l] * sz
+    rz = W[ATTITUDE.a31 * LANES + l] * sx + W[ATTITUDE.a32 * LANES + l] * sy + W[ATTITUDE.a33 * LANES + l] * sz
+    W[HULL_CORNER.from_g_x * LANES + l] = rx
+    W[HULL_CORNER.from_g_y * LANES + l] = ry
+    W[HULL_CORNER.from_g_z * LANES + l] = rz
+    return rx, ry, rz
+
+
+@njit(inline="always", **FAST)
+def heightfield_corner_inside(W, l, gz):
+    """True if lane l's hull corner in rows HULL_CORNER, its cell below in rows
+    HEIGHTFIELD_CELL, is below the heightfield there or within ``GATE_MARGIN_IN`` of it,
+    for G at height z = gz (in, global, z down), and the lane's hull meets the
+    heightfield (the tangent plane's distance has the same sign)."""
+    on = (W[DERIVED.hull_contact * LANES + l] != 0.0) & (W[DERIVED.heightfield * LANES + l] != 0.0)
+    return on & (gz + W[HULL_CORNER.from_g_z * LANES + l] + heightfield_cell_height(W, l) > -GATE_MARGIN_IN)
+
+
+@njit(inline="always", **FAST)
+def heightfield_corner_forces(W, l, k, gz, vx, vy, vz, inv_spacing):
+    """Add hull corner k's force (lbf) and moment about G (in*lbf) on the heightfield, the
+    corner in rows HULL_CORNER and its cell below in rows HEIGHTFIELD_CELL, to rows HULL,
+    global, for G at height z = gz (in, global, z down) moving at (vx, vy, vz) (in/s),
+    global, and the grid's 1 / spacing (1/in)."""
+    sx = W[(CORNER_FROM_G + 3 * k) * LANES + l]
+    sy = W[(CORNER_FROM_G + 3 * k + 1) * LANES + l]
+    sz = W[(CORNER_FROM_G + 3 * k + 2) * LANES + l]
+    rx = W[HULL_CORNER.from_g_x * LANES + l]
+    ry = W[HULL_CORNER.from_g_y * LANES + l]
+    rz = W[HULL_CORNER.from_g_z * LANES + l]
+    cvx = vx + (W[ATTITUDE_RATE.d11 * LANES + l] * sx + W[ATTITUDE_RATE.d12 * LANES + l] * sy
+                + W[ATTITUDE_RATE.d13 * LANES + l] * sz)
+    cvy = vy + (W[ATTITUDE_RATE.d21 * LANES + l] * sx + W[ATTITUDE_RATE.d22 * LANES + l] * sy
+                + W[ATTITUDE_RATE.d23 * LANES + l] * sz)
+    cvz = vz + (W[ATTITUDE_RATE.d31 * LANES + l] * sx + W[ATTITUDE_RATE.d32 * LANES + l] * sy
+                + W[ATTITUDE_RATE.d33 * LANES + l] * sz)
+    distance, nx, ny, nz = heightfield_cell_distance(W, l, gz + rz, inv_spacing)
+    depth = -distance
+    fx, fy, fz = corner_force(depth, nx, ny, nz, cvx, cvy, cvz, W[P.hull_stiffness_lbf_per_in * LANES + l],
+                              W[P.hull_damping_lbf_s_per_in * LANES + l], W[DERIVED.hull_mu * LANES + l],
+                              W[P.hull_friction_saturation_speed_ips * LANES + l])
+    on = (W[DERIVED.hull_contact * LANES + l] != 0.0) & (W[DERIVED.heightfield * LANES + l] != 0.0)
+    touching = on & (depth > 0.0)
+    # the same sums as hull_forces's: its register sums start at 0, and so do these
+    # rows on a heightfield lane (the plane gives it nothing)
+    W[HULL.fx_lbf * LANES + l] = W[HULL.fx_lbf * LANES + l] + fx if touching else W[HULL.fx_lbf * LANES + l]
+    W[HULL.fy_lbf * LANES + l] = W[HULL.fy_lbf * LANES + l] + fy if touching else W[HULL.fy_lbf * LANES + l]
+    W[HULL.fz_lbf * LANES + l] = W[HULL.fz_lbf * LANES + l] + fz if touching else W[HULL.fz_lbf * LANES + l]
+    mx = W[HULL.mx_g_in_lbf * LANES + l]
+    my = W[HULL.my_g_in_lbf * LANES + l]
+    mz = W[HULL.mz_g_in_lbf * LANES + l]
+    W[HULL.mx_g_in_lbf * LANES + l] = mx + (ry * fz - rz * fy) if touching else mx
+    W[HULL.my_g_in_lbf * LANES + l] = my + (rz * fx - rx * fz) if touching else my
+    W[HULL.mz_g_in_lbf * LANES + l] = mz + (rx * fy - ry * fx) if touching else mz

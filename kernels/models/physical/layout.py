@@ -122,6 +122,10 @@ HEIGHTFIELD_CELL = _rows.group("HeightfieldCell", (
 the hub's fractions across it, whether it is inside the grid along x and y, and the
 heights at its corners (in)."""
 
+HULL_CORNER = _rows.group("HullCorner", ("from_g_x", "from_g_y", "from_g_z"))
+"""The hull corner whose heightfield contact is being computed (a corner at a time):
+its position from G, global (in)."""
+
 HULL = _rows.group("Hull", (
     "fx_lbf", "fy_lbf", "fz_lbf", "mx_g_in_lbf", "my_g_in_lbf", "mz_g_in_lbf"))
 """Sum of the hull corners' forces and moments about G, global."""

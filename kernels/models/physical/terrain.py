@@ -22,6 +22,13 @@ from .layout import DERIVED, GRID_START, HEIGHTFIELD, HEIGHTFIELD_CELL, PLANK, P
 _TINY = 1e-12
 """A distance (in) below which a box's outer distance counts as 0 (the point is on or in it)."""
 
+GATE_MARGIN_IN = 1e-6
+"""Slack (in) of the cheap tests that decide whether a block computes a contact: a block
+computes it where some lane is within this of touching, so that rounding in the cheap
+test cannot leave out a lane whose exact test touches (which would make that lane's row
+depend on the vehicles beside it). Far above the rounding of positions of up to 1e4 in
+(about 1e-12 in), far below any contact's depth that matters."""
+
 
 @njit(inline="always", **FAST)
 def plane_normal(tan_grade, tan_cross):
@@ -90,12 +97,14 @@ def plank_distance(W, l, plank, px, py, pz):
 
 @njit(inline="always", **FAST)
 def plank_near(W, l, plank, px, py, pz, reach):
-    """Whether some point within ``reach`` (in) of p (in, global) may touch the plank."""
+    """Whether some point within ``reach`` (in) of p (in, global) may touch the plank
+    (with ``GATE_MARGIN_IN`` of slack)."""
     row = PLANK_ROWS + PLANK_STRIDE * plank
     across = (px * W[(row + PLANK.across_x) * LANES + l] + py * W[(row + PLANK.across_y) * LANES + l]
               + pz * W[(row + PLANK.across_z) * LANES + l] - W[(row + PLANK.centre_in) * LANES + l])
     up = px * W[DERIVED.normal_x * LANES + l] + py * W[DERIVED.normal_y * LANES + l] + pz * W[
         DERIVED.normal_z * LANES + l]
+    reach = reach + GATE_MARGIN_IN
     return ((abs(across) < W[(row + PLANK.half_width_in) * LANES + l] + reach)
             & (up < W[(row + PLANK.height_in) * LANES + l] + reach)
             & plank_exists(W, l, plank))
@@ -159,15 +168,6 @@ def heightfield_sample(W, x, y):
 
 
 @njit(inline="always", **FAST)
-def heightfield_distance(W, px, py, pz):
-    """Distance (in) of the point p from the heightfield's tangent plane at the point
-    straight below it (negative below), and that plane's upward unit normal (global)."""
-    h, dh_dx, dh_dy = heightfield_sample(W, px, py)
-    inv = 1.0 / math.sqrt(1.0 + dh_dx * dh_dx + dh_dy * dh_dy)
-    return -(pz + h) * inv, -dh_dx * inv, -dh_dy * inv, -inv
-
-
-@njit(inline="always", **FAST)
 def heightfield_cell(W, l, x, y, n_x, n_y, x0, y0, inv_spacing):
     """Find the heightfield cell below (x, y) (in, global) into rows HEIGHTFIELD_CELL (its
     first node as a float index, the fractions, inside flags; not the heights), for the
@@ -193,6 +193,16 @@ def heightfield_corners(W):
         W[HEIGHTFIELD_CELL.h10 * LANES + l] = W[node + 1]
         W[HEIGHTFIELD_CELL.h01 * LANES + l] = W[node + n_x]
         W[HEIGHTFIELD_CELL.h11 * LANES + l] = W[node + n_x + 1]
+
+
+@njit(inline="always", **FAST)
+def heightfield_cell_height(W, l):
+    """Height (in, up) of the heightfield at the point whose cell is in rows HEIGHTFIELD_CELL."""
+    h, _, _ = bilinear(W[HEIGHTFIELD_CELL.fu * LANES + l], W[HEIGHTFIELD_CELL.fv * LANES + l],
+                       W[HEIGHTFIELD_CELL.h00 * LANES + l], W[HEIGHTFIELD_CELL.h10 * LANES + l],
+                       W[HEIGHTFIELD_CELL.h01 * LANES + l], W[HEIGHTFIELD_CELL.h11 * LANES + l],
+                       True, True, 1.0)
+    return h
 
 
 @njit(inline="always", **FAST)
