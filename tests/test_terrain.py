@@ -270,6 +270,39 @@ def test_a_heightfield_rollout_is_the_same_beside_another():
     assert beside.status.iloc[1] != "finished"
 
 
+def test_no_normal_of_a_heightfield_is_steeper_than_its_tread_limit_allows():
+    """The kernel skips the listing's rolling direction where every axle's |u_z| is below
+    the grid's ``tread_axle_z_limit`` (then no axle lies along a normal, and every tire
+    has a tread direction): the bilinear slope at 4,000 random points of a rough random
+    grid must never exceed the steepest angle that limit allows (cos(angle + 0.01 rad))."""
+    rng = np.random.default_rng(7)
+    field = Heightfield(rng.normal(0.0, 1.0, (20, 30)), 0.7)
+    heights = field.heights_in
+    j, i = rng.integers(0, 19, 4000), rng.integers(0, 29, 4000)
+    fu, fv = rng.random(4000), rng.random(4000)
+    dh_du = (1 - fv) * (heights[j, i + 1] - heights[j, i]) + fv * (heights[j + 1, i + 1] - heights[j + 1, i])
+    dh_dv = (1 - fu) * (heights[j + 1, i] - heights[j, i]) + fu * (heights[j + 1, i + 1] - heights[j, i + 1])
+    steepest = np.arctan(np.hypot(dh_du, dh_dv) / field.spacing_in).max()
+    assert math.cos(steepest + 0.01) >= field.tread_axle_z_limit()
+    plane = _plane_heightfield(3.0, 8.0)  # a plane's limit is its own slope's
+    slope = math.atan(math.hypot(math.tan(math.radians(3.0)), math.tan(math.radians(8.0))))
+    assert plane.tread_axle_z_limit() == pytest.approx(math.cos(slope + 0.01), rel=1e-12)
+
+
+def test_a_tread_rollout_on_a_heightfield_is_the_same_beside_a_listing_rolling_one():
+    """Heightfield blocks where some lane rolls along the listing's direction compute its
+    norm for every tire, and the others skip it; a tread-rolling vehicle's row must be
+    the same bits in both."""
+    field = Terrain("heightfield", heightfield=_plane_heightfield(3.0, 8.0))
+    tread = Rollout("jturn", 1.05, {}, model="physical", terrain=field)
+    listing = Rollout("lane_change", 0.9, {"option_rolling_direction": 0.0}, model="physical", terrain=field)
+    alone = simulate([tread])
+    beside = simulate([tread, listing])
+    numbers = alone.select_dtypes("number").columns
+    np.testing.assert_array_equal(beside[numbers].to_numpy()[0], alone[numbers].to_numpy()[0])
+    assert alone.status.iloc[0] != "finished"  # it lifts, so its tires' rolling speeds matter
+
+
 def test_a_heightfields_bump_lifts_the_wheels_that_cross_it():
     """A smooth 1 in bump across the path (a cosine over 8 in at x = 60 in) on a 0.5 in
     grid: driving over it, G rises, by less than the bump (each axle lifts it by a part

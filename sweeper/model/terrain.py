@@ -126,12 +126,26 @@ class Heightfield:
         header[HEIGHTFIELD.spacing_in] = self.spacing_in
         header[HEIGHTFIELD.inv_spacing_per_in] = 1.0 / self.spacing_in
         header[HEIGHTFIELD.max_height_in] = self.heights_in.max()
+        header[HEIGHTFIELD.tread_axle_z_limit] = self.tread_axle_z_limit()
         return np.concatenate([header, self.heights_in.ravel()])
 
+    def tread_axle_z_limit(self):
+        """A bound below which an axle's vertical part |u_z| (u a unit vector) leaves it
+        parallel to no normal of the grid, so a tire on that axle has a tread direction
+        u x n everywhere on it: cos(alpha + 0.01 rad), alpha the steepest slope angle the
+        bilinear grid has (its gradient is at most the largest node-to-node rises along x
+        and along y, over the spacing)."""
+        heights = self.heights_in
+        rise_x = np.abs(np.diff(heights, axis=1)).max()
+        rise_y = np.abs(np.diff(heights, axis=0)).max()
+        steepest = math.atan(math.hypot(rise_x, rise_y) / self.spacing_in)
+        return math.cos(min(steepest + 0.01, 0.5 * math.pi))
+
     def digest(self):
-        """SHA-256 of the grid and its placement: the heightfield's identity."""
-        digest = hashlib.sha256(self.grid().tobytes())
-        return digest.hexdigest()
+        """SHA-256 of the grid and its placement: the heightfield's identity (without the
+        values the kernel derives from them, so it is the same as before they were added)."""
+        grid = np.delete(self.grid(), HEIGHTFIELD.tread_axle_z_limit)
+        return hashlib.sha256(grid.tobytes()).hexdigest()
 
     def __eq__(self, other):
         return isinstance(other, Heightfield) and self.digest() == other.digest()

@@ -279,16 +279,17 @@ def plank_on_tire(W, l, tire):
 
 
 @_kernel(inline="always", **FAST)
-def heightfield_on_tire(W, l, tire, inv_spacing, only):
+def heightfield_on_tire(W, l, tire, inv_spacing, only, listing_direction):
     """Add the heightfield's force on one tire (its cell below the hub in rows
     HEIGHTFIELD_CELL), its moment about G and its axle torque to the tire's rows (after
     ``tire_on_chassis``); with ``only``, write them instead: the heightfield is the
     tire's whole ground (a block whose every lane drives on it, where
-    ``tire_on_chassis``'s plane would give exactly 0)."""
+    ``tire_on_chassis``'s plane would give exactly 0). ``listing_direction``: see
+    ``tire.contact_force``."""
     gx_, gy_, gz_, hx, hy, hz, vx, vy, vz = hub_motion(W, l, tire)
     row = SIDE_ROWS + SIDE_STRIDE * (tire // 3)
     fx, fy, fz, mx, my, mz, f_nor, in_contact = heightfield_tire_contact(W, l, row, hx, hy, hz, vx, vy, vz,
-                                                                         inv_spacing)
+                                                                         inv_spacing, listing_direction)
     surface_force_on_tire(W, l, tire, row, gx_, gy_, gz_, fx, fy, fz, mx, my, mz, f_nor, in_contact, only)
 
 
@@ -493,13 +494,26 @@ def heightfield_block(W, only):
     n_x, n_y = W[GRID_START + HEIGHTFIELD.n_x], W[GRID_START + HEIGHTFIELD.n_y]
     x0, y0 = W[GRID_START + HEIGHTFIELD.x0_in], W[GRID_START + HEIGHTFIELD.y0_in]
     inv_spacing = W[GRID_START + HEIGHTFIELD.inv_spacing_per_in]
+    # the listing's rolling direction (a square root and a division per tire) only in
+    # blocks where some lane rolls along it, or has an axle steep enough to lie along
+    # some normal of the grid (there a tire loses its tread direction)
+    axle_z_limit = W[GRID_START + HEIGHTFIELD.tread_axle_z_limit]
+    listing_direction = False
+    for l in range(LANES):
+        listing_direction |= W[DERIVED.tread_rolling * LANES + l] == 0.0
+        for side in range(2):
+            listing_direction |= abs(W[(SIDE_ROWS + SIDE_STRIDE * side + SIDE.axle_z) * LANES + l]) >= axle_z_limit
     for tire in range(6):
         for l in range(LANES):
             _, _, _, hx, hy, _, _, _, _ = hub_motion(W, l, tire)
             heightfield_cell(W, l, hx, hy, n_x, n_y, x0, y0, inv_spacing)
         heightfield_corners(W)
-        for l in range(LANES):
-            heightfield_on_tire(W, l, tire, inv_spacing, only)
+        if listing_direction:
+            for l in range(LANES):
+                heightfield_on_tire(W, l, tire, inv_spacing, only, True)
+        else:
+            for l in range(LANES):
+                heightfield_on_tire(W, l, tire, inv_spacing, only, False)
     hull_near = False
     top = W[GRID_START + HEIGHTFIELD.max_height_in]
     for l in range(LANES):

@@ -137,4 +137,5 @@ GRID_START = N_ROWS * LANES
 header ``HEIGHTFIELD`` then the heights (in, up), row by row along y, each row along x."""
 HEIGHTFIELD = namedtuple("HeightfieldHeader", (
     "n_x", "n_y", "x0_in", "y0_in", "spacing_in", "inv_spacing_per_in", "max_height_in",
-))(*range(7))
+    "tread_axle_z_limit",  # an axle with |u_z| below this is parallel to no normal of the grid
+))(*range(8))

@@ -255,7 +255,7 @@ def tire_contact(W, l, side_row, hx, hy, hz, vx, vy, vz, listing):
 
 
 @njit(inline="always", **FAST)
-def surface_tire_contact(W, l, side_row, distance, nx, ny, nz, exists, vx, vy, vz):
+def surface_tire_contact(W, l, side_row, distance, nx, ny, nz, exists, vx, vy, vz, listing_direction):
     """Force of a surface on one tire, for the hub's signed distance ``distance`` (in)
     from it and the surface's outward unit normal n at its point nearest the hub.
 
@@ -263,6 +263,7 @@ def surface_tire_contact(W, l, side_row, distance, nx, ny, nz, exists, vx, vy, v
     deflection (exact for the sphere, and for an upright torus or disc meeting an edge
     along its axle; see docs/physical.md). Returns the force (lbf), its moment about
     the hub (in*lbf), both global, and the normal force (lbf); zero unless ``exists``.
+    ``listing_direction``: see ``contact_force``.
     """
     ux = W[(side_row + SIDE.axle_x) * LANES + l]
     uy = W[(side_row + SIDE.axle_y) * LANES + l]
@@ -278,7 +279,7 @@ def surface_tire_contact(W, l, side_row, distance, nx, ny, nz, exists, vx, vy, v
     tx, ty, tz, inv_t = tread_direction(ux, uy, uz, nx, ny, nz, s_sq, inv_s)
     fx, fy, fz, f_stop, f_nor, in_contact = contact_force(W, l, side_row, vx, vy, vz, nx, ny, nz,
                                                           deflection, rx, ry, rz, extent, tx, ty, tz, inv_t,
-                                                          True)
+                                                          listing_direction)
     arm_x, arm_y, arm_z, _ = stop_arm(ox, oy, oz, ux, uy, uz, nx, ny, nz, W[DERIVED.rim_fraction * LANES + l])
     mx = (ry * fz - rz * fy) + f_stop * arm_x
     my = (rz * fx - rx * fz) + f_stop * arm_y
@@ -293,16 +294,16 @@ def plank_tire_contact(W, l, side_row, plank, hx, hy, hz, vx, vy, vz):
     plank's distance and normal at the hub; zero where the plank is not the lane's."""
     distance, nx, ny, nz = plank_distance(W, l, plank, hx, hy, hz)
     return surface_tire_contact(W, l, side_row, distance, nx, ny, nz,
-                                plank_exists(W, l, plank), vx, vy, vz)
+                                plank_exists(W, l, plank), vx, vy, vz, True)
 
 
 @njit(inline="always", **FAST)
-def heightfield_tire_contact(W, l, side_row, hx, hy, hz, vx, vy, vz, inv_spacing):
+def heightfield_tire_contact(W, l, side_row, hx, hy, hz, vx, vy, vz, inv_spacing, listing_direction):
     """Force of the batch's heightfield on one tire whose cell is in rows
     HEIGHTFIELD_CELL (``terrain.heightfield_cell``, ``heightfield_corners``), for the
     grid's 1 / spacing (1/in):
     ``surface_tire_contact`` with the heightfield's tangent plane below the hub; zero
-    unless the lane's ground is it."""
+    unless the lane's ground is it (``listing_direction``: see ``contact_force``)."""
     distance, nx, ny, nz = heightfield_cell_distance(W, l, hz, inv_spacing)
     return surface_tire_contact(W, l, side_row, distance, nx, ny, nz,
-                                W[DERIVED.heightfield * LANES + l] != 0.0, vx, vy, vz)
+                                W[DERIVED.heightfield * LANES + l] != 0.0, vx, vy, vz, listing_direction)
