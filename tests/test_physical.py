@@ -395,6 +395,22 @@ def test_each_attitude_runs_its_own_code_when_both_come_from_the_cache(tmp_path)
 
 # ---- a row does not depend on the vehicles beside it ------------------------------------
 
+def test_a_listing_rollout_refilled_into_a_block_of_tread_ones_is_the_one_run_alone():
+    """A block decides from its lanes' parameters, at each lane's start, which of the
+    listing's choices its derivative computes; a listing-rolling vehicle that enters a
+    block of tread-rolling ones when a lane refills (after their early exits) must get
+    the row it gets alone, so the block's choices follow the refill."""
+    tread = [Rollout("jturn", 1.1, {}, "liftoff", model="physical", integrator="euler")] * 38
+    listing = Rollout("lane_change", 1.0, {"option_rolling_direction": 0.0}, model="physical",
+                      integrator="euler")
+    batch = simulate(tread + [listing, listing], n_threads=1)  # two chunks of 20: lanes refill
+    alone = simulate([listing])
+    numbers = alone.select_dtypes("number").columns
+    np.testing.assert_array_equal(batch[numbers].to_numpy()[38], alone[numbers].to_numpy()[0])
+    np.testing.assert_array_equal(batch[numbers].to_numpy()[39], alone[numbers].to_numpy()[0])
+    assert (batch.status.iloc[:38] == "lifted").all()
+
+
 @pytest.mark.parametrize("listing_option", ["option_rolling_direction", "option_tire_normal"])
 def test_a_rollout_is_the_same_beside_one_that_takes_a_listing_choice(listing_option):
     """Blocks where some lane takes the listing's rolling direction or its vertical normal

@@ -33,6 +33,7 @@ from .hull import (
 from .layout import (
     ATTITUDE,
     ATTITUDE_RATE,
+    BLOCK,
     CURRENT_PLANK,
     DERIVED,
     GRID_START,
@@ -147,7 +148,8 @@ def kinematics(W, l, plane=True):
     """A, A skew(w), and each side's axle, wheel angular velocity and, with ``plane`` (a
     constant; not in a block whose every lane drives on the heightfield, whose tires
     take their shape at each tire's own normal), its tire shape and rim-stop arm on the
-    plane."""
+    plane. Returns True if, on the plane, some side's tires lie on their side (no tread
+    direction: ``tire.tread_direction``)."""
     wx, wy, wz = W[WX * LANES + l], W[(WX + 1) * LANES + l], W[(WX + 2) * LANES + l]
     a11, a12, a13, a21, a22, a23, a31, a32, a33 = attitude_and_rates(W, l, wx, wy, wz)
     W[ATTITUDE_RATE.d11 * LANES + l] = a12 * wz + a13 * -wy
@@ -168,6 +170,7 @@ def kinematics(W, l, plane=True):
     torus = W[DERIVED.torus * LANES + l] != 0.0
     disc = W[DERIVED.disc * LANES + l] != 0.0
     threshold_sq = W[DERIVED.spin_threshold_sq * LANES + l]
+    lying = False
     for side in range(2):
         axle = P.left_axle_dir_x + 3 * side
         u0x, u0y, u0z = W[axle * LANES + l], W[(axle + 1) * LANES + l], W[(axle + 2) * LANES + l]
@@ -210,6 +213,8 @@ def kinematics(W, l, plane=True):
         W[(row + SIDE.tread_y) * LANES + l] = ty
         W[(row + SIDE.tread_z) * LANES + l] = tz
         W[(row + SIDE.inv_tread) * LANES + l] = inv_t
+        lying |= inv_t == 0.0
+    return lying
 
 @_kernel(inline="always", **FAST)
 def hub_motion(W, l, tire):
@@ -546,29 +551,21 @@ def derivative_block(W):
     euler_trig(W)
     # the heightfield: only in blocks where some lane drives on it; the plane only in
     # blocks where some lane does not (it gives a heightfield lane's tires and hull 0)
-    heightfield = False
-    plane = False
-    for l in range(LANES):
-        on_heightfield = W[DERIVED.heightfield * LANES + l] != 0.0
-        heightfield |= on_heightfield
-        plane |= not on_heightfield
+    heightfield = W[BLOCK.any_heightfield * LANES] != 0.0
+    plane = W[BLOCK.any_plane * LANES] != 0.0
+    lying = False
     if plane:
         for l in range(LANES):
-            kinematics(W, l)
+            lying |= kinematics(W, l)
     else:
         for l in range(LANES):
             kinematics(W, l, False)
     if plane:
         # the listing's rolling direction costs a square root and a division per tire,
         # and its vertical normal a dozen selections: computed only in blocks where some
-        # lane takes one of them (or drives on the heightfield, where the plane gives 0)
-        listing = False
-        for l in range(LANES):
-            listing |= ((W[DERIVED.tread_rolling * LANES + l] == 0.0)
-                        | (W[DERIVED.ground_normal * LANES + l] == 0.0)
-                        | (W[DERIVED.heightfield * LANES + l] != 0.0))
-            for side in range(2):
-                listing |= W[(SIDE_ROWS + SIDE_STRIDE * side + SIDE.inv_tread) * LANES + l] == 0.0
+        # lane takes one of them, drives on the heightfield (where the plane gives 0) or
+        # has tires lying on their side (which roll the listing's way)
+        listing = (W[BLOCK.any_listing_choice * LANES] != 0.0) | lying
         if listing:
             for tire in range(6):
                 for l in range(LANES):
@@ -594,10 +591,7 @@ def derivative_block(W):
     if heightfield:
         heightfield_block(W, not plane)
     # planks: only in blocks where some lane's vehicle is within reach of one
-    n_planks = 0.0
-    for l in range(LANES):
-        n = W[DERIVED.n_planks * LANES + l]
-        n_planks = n if n > n_planks else n_planks
+    n_planks = W[BLOCK.most_planks * LANES]
     for plank in range(N_PLANKS):
         if n_planks > plank:
             near = False

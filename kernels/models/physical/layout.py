@@ -66,6 +66,16 @@ DERIVED = _rows.group("PhysicalDerived", (
     "torus", "disc",                              # option_tire_shape (neither: the sphere)
 ))
 
+BLOCK = _rows.group("PhysicalBlock", (
+    "any_heightfield",  # some lane's ground is the heightfield
+    "any_plane",        # some lane's ground is the plane
+    "any_listing_choice",  # some lane rolls along the listing's direction, has its normal, or is on the heightfield
+    "any_tilting",      # some lane's plane tilts
+    "most_planks",      # the most planks of any lane
+))
+"""What a block's lanes need, from their parameters (``state.block_flags``, at each lane's
+start): one value per row, in the row's first lane."""
+
 PLANK = namedtuple("PlankRows", (
     "across_x", "across_y", "across_z",  # m: unit vector across the plank, in the plane
     "centre_in",                         # m . (a point of its centre line)

@@ -8,6 +8,7 @@ from numba import njit
 from ...flags import EXACT
 from ...layout import CONTROL, GC_LBM_IN_PER_LBF_S2, LANES, TIRES
 from .layout import (
+    BLOCK,
     COLUMN,
     CORNER_FROM_G,
     DERIVED,
@@ -199,6 +200,29 @@ def _init_lane(W, l, params):
     W[Y.wx_rad_per_s * LANES + l] = params[COLUMN.initial_wx_rad_per_s]
     W[Y.wy_rad_per_s * LANES + l] = params[COLUMN.initial_wy_rad_per_s]
     W[Y.wz_rad_per_s * LANES + l] = params[COLUMN.initial_wz_rad_per_s]
+    block_flags(W)
+
+
+@njit(**EXACT)
+def block_flags(W):
+    """Rows BLOCK from every lane's parameters: which contacts and choices the block's
+    derivative must compute (a lane's start changes them, nothing else does)."""
+    any_heightfield = any_plane = any_listing = any_tilting = False
+    most_planks = 0.0
+    for l in range(LANES):
+        on_heightfield = W[DERIVED.heightfield * LANES + l] != 0.0
+        any_heightfield |= on_heightfield
+        any_plane |= not on_heightfield
+        any_listing |= ((W[DERIVED.tread_rolling * LANES + l] == 0.0) | (W[DERIVED.ground_normal * LANES + l] == 0.0)
+                        | on_heightfield)
+        any_tilting |= W[DERIVED.tilting * LANES + l] != 0.0
+        n = W[DERIVED.n_planks * LANES + l]
+        most_planks = n if n > most_planks else most_planks
+    W[BLOCK.any_heightfield * LANES] = 1.0 if any_heightfield else 0.0
+    W[BLOCK.any_plane * LANES] = 1.0 if any_plane else 0.0
+    W[BLOCK.any_listing_choice * LANES] = 1.0 if any_listing else 0.0
+    W[BLOCK.any_tilting * LANES] = 1.0 if any_tilting else 0.0
+    W[BLOCK.most_planks * LANES] = most_planks
 
 
 @njit(**EXACT)

@@ -17,7 +17,7 @@ from numba import njit
 from ...flags import FAST
 from ...layout import CONTROL, LANES
 from ...trig import sin_cos
-from .layout import DERIVED, GRID_START, HEIGHTFIELD, HEIGHTFIELD_CELL, PLANK, PLANK_ROWS, PLANK_STRIDE
+from .layout import BLOCK, DERIVED, GRID_START, HEIGHTFIELD, HEIGHTFIELD_CELL, PLANK, PLANK_ROWS, PLANK_STRIDE
 
 _TINY = 1e-12
 """A distance (in) below which a box's outer distance counts as 0 (the point is on or in it)."""
@@ -41,10 +41,7 @@ def plane_normal(tan_grade, tan_cross):
 def tilt_plane(W):
     """A tilt table: the plane's normal and the tires' "down" at each lane's stage time,
     in every block where some lane's plane tilts (nothing in the others)."""
-    tilting = False
-    for l in range(LANES):
-        tilting |= W[DERIVED.tilting * LANES + l] != 0.0
-    if tilting:
+    if W[BLOCK.any_tilting * LANES] != 0.0:
         for l in range(LANES):
             cross = (W[DERIVED.cross_slope_rad * LANES + l]
                      + W[DERIVED.tilt_rate_rad_per_s * LANES + l] * W[CONTROL.stage_t_s * LANES + l])
