@@ -141,6 +141,17 @@ def terrain_cost(repeats):
             "ns_per_vehicle_step": best, "ratio_to_flat": {name: best[name] / best["flat"] for name in best}}
 
 
+def terrain_cost_in_fresh_process(repeats):
+    """``terrain_cost`` in a new Python process. Run in this one after the measurements
+    before it, the heightfield took 25-35 % longer than in a fresh process (2.78-2.98 x
+    flat against 2.08-2.30 x, same build, same hour, 2026-12-16; cause not found), and a
+    sweep's workers are fresh processes."""
+    code = (f"import json, sys; sys.path.insert(0, {str(REPO / 'benchmarks')!r}); "
+            f"import rollouts_per_second as b; print(json.dumps(b.terrain_cost({int(repeats)})))")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
 def measure(quick):
     batch_sizes = [1, 16, 256] if quick else [1, 16, 64, 256, 1024, 4096, 8192]
     repeats = 1 if quick else 3
@@ -218,8 +229,9 @@ def measure(quick):
                                 "ratio": best["physical"] / best["thesis"]}
 
     # terrain's cost on the physical variant (its default rk4), per vehicle-step, 1 thread,
-    # runs alternating, best of each; not in quick mode (its compile alone takes minutes)
-    results["terrain_cost"] = None if quick else terrain_cost(repeats)
+    # runs alternating, best of each, in a fresh process; not in quick mode (its compile
+    # alone takes minutes)
+    results["terrain_cost"] = None if quick else terrain_cost_in_fresh_process(repeats)
 
     results["machine"] = {
         "cpu_model": cpu_model(),
@@ -267,7 +279,7 @@ def print_table(results, out=sys.stdout):
           f"{cost['thesis_ns_per_vehicle_step']:.1f} ns = {cost['ratio']:.2f}", file=out)
     terrain = results["terrain_cost"] or {"batch": "-", "ns_per_vehicle_step": {}, "ratio_to_flat": {}}
     print(f"terrain on the physical variant (rk4, batch {terrain['batch']}, 1 thread, best of alternating "
-          f"runs), ns per vehicle-step and x flat: " + ", ".join(
+          f"runs, a fresh process), ns per vehicle-step and x flat: " + ", ".join(
               f"{name} {ns:.1f} ({terrain['ratio_to_flat'][name]:.2f})"
               for name, ns in terrain["ns_per_vehicle_step"].items()), file=out)
     print(f"NumPy reference stepper: {reference_s:.3f} s per rollout "
