@@ -63,7 +63,7 @@ def hull_forces(W, l, plank, gx, gy, gz, vx, vy, vz):
     tilt_rate = W[DERIVED.tilt_rate_rad_per_s * LANES + l]
     heightfield = W[DERIVED.heightfield * LANES + l] != 0.0
     # the surface (a constant) is the lane's: a plank slot holding one of its planks, or
-    # the one of the plane and the heightfield its ground is
+    # the plane where its ground is not the heightfield
     surface_is_lanes = plank_exists(W, l, plank) if plank >= 0 else not heightfield
     on = (W[DERIVED.hull_contact * LANES + l] != 0.0) & surface_is_lanes
     fsx = fsy = fsz = msx = msy = msz = 0.0
@@ -133,13 +133,19 @@ def corner_from_g(W, l, k):
 
 
 @njit(inline="always", **FAST)
+def hull_meets_heightfield(W, l):
+    """True if lane l has hull contact on and its ground is the heightfield."""
+    return (W[DERIVED.hull_contact * LANES + l] != 0.0) & (W[DERIVED.heightfield * LANES + l] != 0.0)
+
+
+@njit(inline="always", **FAST)
 def heightfield_corner_inside(W, l, gz):
     """True if lane l's hull corner in rows HULL_CORNER, its cell below in rows
     HEIGHTFIELD_CELL, is below the heightfield there or within ``GATE_MARGIN_IN`` of it,
     for G at height z = gz (in, global, z down), and the lane's hull meets the
     heightfield (the tangent plane's distance has the same sign)."""
-    on = (W[DERIVED.hull_contact * LANES + l] != 0.0) & (W[DERIVED.heightfield * LANES + l] != 0.0)
-    return on & (gz + W[HULL_CORNER.from_g_z * LANES + l] + heightfield_cell_height(W, l) > -GATE_MARGIN_IN)
+    depth = gz + W[HULL_CORNER.from_g_z * LANES + l] + heightfield_cell_height(W, l)
+    return hull_meets_heightfield(W, l) & (depth > -GATE_MARGIN_IN)
 
 
 @njit(inline="always", **FAST)
@@ -165,8 +171,7 @@ def heightfield_corner_forces(W, l, k, gz, vx, vy, vz, inv_spacing):
     fx, fy, fz = corner_force(depth, nx, ny, nz, cvx, cvy, cvz, W[P.hull_stiffness_lbf_per_in * LANES + l],
                               W[P.hull_damping_lbf_s_per_in * LANES + l], W[DERIVED.hull_mu * LANES + l],
                               W[P.hull_friction_saturation_speed_ips * LANES + l])
-    on = (W[DERIVED.hull_contact * LANES + l] != 0.0) & (W[DERIVED.heightfield * LANES + l] != 0.0)
-    touching = on & (depth > 0.0)
+    touching = hull_meets_heightfield(W, l) & (depth > 0.0)
     # the same sums as hull_forces's: its register sums start at 0, and so do these
     # rows on a heightfield lane (the plane gives it nothing)
     W[HULL.fx_lbf * LANES + l] = W[HULL.fx_lbf * LANES + l] + fx if touching else W[HULL.fx_lbf * LANES + l]
