@@ -33,6 +33,7 @@ from .layout import (
     TRAJ_OUTPUTS,
 )
 from .models import variant
+from .select import select
 from .throttle import NEVER_S, advance_segments, load_segment
 
 CHUNKS_PER_THREAD = 2
@@ -92,19 +93,19 @@ def _commit(W, dt_s, refused):
         commit = active & (not refuse)
         distance = W[SUMMARY.distance_travelled_in * LANES + l]
         W[SUMMARY.distance_travelled_in * LANES + l] = (
-            distance + W[CONTROL.step_distance_in * LANES + l] if commit else distance)
+            select(commit, distance + W[CONTROL.step_distance_in * LANES + l], distance))
         committed = W[SUMMARY.steps_taken * LANES + l]
-        W[SUMMARY.steps_taken * LANES + l] = committed + 1.0 if commit else committed
+        W[SUMMARY.steps_taken * LANES + l] = select(commit, committed + 1.0, committed)
         step = W[CONTROL.step * LANES + l]
-        steps = step + 1.0 if active else step
+        steps = select(active, step + 1.0, step)
         W[CONTROL.step * LANES + l] = steps
         W[CONTROL.t_s * LANES + l] = steps * dt_s
         W[CONTROL.stage_t_s * LANES + l] = steps * dt_s
         was_diverged = W[CONTROL.diverged * LANES + l]
-        W[CONTROL.diverged * LANES + l] = 1.0 if refuse else was_diverged
+        W[CONTROL.diverged * LANES + l] = select(refuse, 1.0, was_diverged)
         stop = refuse | (steps >= W[CONTROL.n_steps * LANES + l]) | event_stops(W, l)
         was_active = W[CONTROL.active * LANES + l]
-        W[CONTROL.active * LANES + l] = 0.0 if stop else was_active
+        W[CONTROL.active * LANES + l] = select(stop, 0.0, was_active)
 
 
 @njit(**FAST)  # holds its own lane loops: called, not inlined
@@ -122,12 +123,12 @@ def _events_of_final_states(W, dt_s, model, segment, vehicles, plan_times_s, pla
         stopping = ((W[CONTROL.active * LANES + l] == 0.0) & (vehicles[l] >= 0)
                     & (W[CONTROL.diverged * LANES + l] == 0.0))
         stopping_lane[l] = stopping
-        W[CONTROL.active * LANES + l] = 1.0 if stopping else W[CONTROL.active * LANES + l]
+        W[CONTROL.active * LANES + l] = select(stopping, 1.0, W[CONTROL.active * LANES + l])
     advance_segments(W, segment, vehicles, plan_times_s, plan_left, plan_right, plan_rows, peak)
     derivative(W, model)
     record_events(W, dt_s)
     for l in range(LANES):
-        W[CONTROL.active * LANES + l] = 0.0 if stopping_lane[l] else W[CONTROL.active * LANES + l]
+        W[CONTROL.active * LANES + l] = select(stopping_lane[l], 0.0, W[CONTROL.active * LANES + l])
 
 
 @njit(**EXACT)
@@ -181,7 +182,7 @@ def _run_chunk(model, integrator, first, stop, stride, params, plan_times_s, pla
             vehicles[l] = waiting
             traj_rows[waiting] = 0
             waiting += stride
-        _init_lane(W, l, vehicles[l] if vehicles[l] >= 0 else first, segment, params,
+        _init_lane(W, l, select(vehicles[l] >= 0, vehicles[l], first), segment, params,
                    plan_times_s, plan_left, plan_right, plan_rows, peak, exit_mode, dt_s,
                    overturn_roll_deg, vehicles[l] >= 0, model)
     running = True

@@ -36,6 +36,7 @@ from .layout import (
     TOUCHED,
     snapshot_fields,
 )
+from .select import select
 
 _RAD_S_TO_RPM = 60.0 / (2.0 * math.pi)
 _RAD_TO_DEG = 180.0 / math.pi
@@ -62,12 +63,12 @@ def _tire_events(W, l, j, t, active, before_overturn):
     touched = W[(TOUCHED.LF + j) * LANES + l]
     lifting = (not in_contact) & (touched != 0.0)
     lift_t = W[(SUMMARY.liftoff_time_LF_s + j) * LANES + l]
-    W[(SUMMARY.liftoff_time_LF_s + j) * LANES + l] = t if active & lifting & (lift_t < 0.0) else lift_t
-    W[(TOUCHED.LF + j) * LANES + l] = 1.0 if active & in_contact else touched
+    W[(SUMMARY.liftoff_time_LF_s + j) * LANES + l] = select(active & lifting & (lift_t < 0.0), t, lift_t)
+    W[(TOUCHED.LF + j) * LANES + l] = select(active & in_contact, 1.0, touched)
     load = W[(OUTPUT.normal_force_LF_lbf + j) * LANES + l]
     min_load = W[(SUMMARY.min_normal_force_LF_lbf + j) * LANES + l]
     W[(SUMMARY.min_normal_force_LF_lbf + j) * LANES + l] = (
-        load if active & before_overturn & (load < min_load) else min_load)
+        select(active & before_overturn & (load < min_load), load, min_load))
     return lifting
 
 
@@ -79,12 +80,12 @@ def _first_time(W, l, time_row, snapshot_row, happening, t, forward_ips, left_rp
     right wheel speeds rpm, lateral acceleration g); True at that first time."""
     event_t = W[time_row * LANES + l]
     first = happening & (event_t < 0.0)
-    W[time_row * LANES + l] = t if first else event_t
+    W[time_row * LANES + l] = select(first, t, event_t)
     at = snapshot_row * LANES + l
-    W[at] = forward_ips if first else W[at]
-    W[at + LANES] = left_rpm if first else W[at + LANES]
-    W[at + 2 * LANES] = right_rpm if first else W[at + 2 * LANES]
-    W[at + 3 * LANES] = lateral_g if first else W[at + 3 * LANES]
+    W[at] = select(first, forward_ips, W[at])
+    W[at + LANES] = select(first, left_rpm, W[at + LANES])
+    W[at + 2 * LANES] = select(first, right_rpm, W[at + 2 * LANES])
+    W[at + 3 * LANES] = select(first, lateral_g, W[at + 3 * LANES])
     return first
 
 
@@ -96,19 +97,19 @@ def _record_rest(W, l, t, active, overturned, dt_s):
              & (W[OUTPUT.speed_sq_ips2 * LANES + l] < REST_SPEED_IPS * REST_SPEED_IPS)
              & (W[OUTPUT.angular_speed_sq_rad2_per_s2 * LANES + l] < REST_RATE_RAD_PER_S * REST_RATE_RAD_PER_S))
     since = W[CONTROL.quiet_since_s * LANES + l]
-    since = t if quiet & (since < 0.0) else since
-    since = NOT_YET if active & (not quiet) else since
+    since = select(quiet & (since < 0.0), t, since)
+    since = select(active & (not quiet), NOT_YET, since)
     W[CONTROL.quiet_since_s * LANES + l] = since
     # half a step of slack: t - since is a whole number of steps, up to rounding
     rest_t = W[SUMMARY.rest_time_s * LANES + l]
     at_rest = quiet & (t - since > REST_HOLD_S - 0.5 * dt_s) & (rest_t < 0.0)
-    W[SUMMARY.rest_time_s * LANES + l] = since if at_rest else rest_t
+    W[SUMMARY.rest_time_s * LANES + l] = select(at_rest, since, rest_t)
     upright = W[OUTPUT.upright_cos * LANES + l]
     position = _SIDE
-    position = _WHEELS if upright > REST_UPRIGHT_COS else position
-    position = _ROOF if upright < -REST_UPRIGHT_COS else position
+    position = select(upright > REST_UPRIGHT_COS, _WHEELS, position)
+    position = select(upright < -REST_UPRIGHT_COS, _ROOF, position)
     code = W[SUMMARY.rest_position_code * LANES + l]
-    W[SUMMARY.rest_position_code * LANES + l] = position if at_rest else code
+    W[SUMMARY.rest_position_code * LANES + l] = select(at_rest, position, code)
 
 
 @njit(inline="always", **FAST)
@@ -126,7 +127,7 @@ def _record_lane(W, l, dt_s):
         side_up = True
         for j in range(3 * side, 3 * side + 3):
             lifting = _tire_events(W, l, j, t, active, before_overturn)
-            first_lifting = j if lifting & (first_lifting < 0.0) else first_lifting
+            first_lifting = select(lifting & (first_lifting < 0.0), j, first_lifting)
             side_up &= lifting
         tipping |= side_up
 
@@ -137,26 +138,24 @@ def _record_lane(W, l, dt_s):
     max_roll = W[SUMMARY.max_abs_roll_deg * LANES + l]
     max_pitch = W[SUMMARY.max_abs_pitch_deg * LANES + l]
     keep = active & before_overturn
-    W[SUMMARY.max_abs_roll_deg * LANES + l] = abs(roll_deg) if keep & (abs(roll_deg) > max_roll) else max_roll
-    W[SUMMARY.max_abs_pitch_deg * LANES + l] = (abs(pitch_deg) if keep & (abs(pitch_deg) > max_pitch)
-                                                else max_pitch)
+    W[SUMMARY.max_abs_roll_deg * LANES + l] = select(keep & (abs(roll_deg) > max_roll), abs(roll_deg), max_roll)
+    W[SUMMARY.max_abs_pitch_deg * LANES + l] = select(keep & (abs(pitch_deg) > max_pitch), abs(pitch_deg), max_pitch)
 
     forward = W[OUTPUT.forward_speed_ips * LANES + l]
     left_rpm = W[OUTPUT.left_wheel_speed_rad_per_s * LANES + l] * _RAD_S_TO_RPM
     right_rpm = W[OUTPUT.right_wheel_speed_rad_per_s * LANES + l] * _RAD_S_TO_RPM
     max_left = W[SUMMARY.max_left_wheel_speed_rpm * LANES + l]
     max_right = W[SUMMARY.max_right_wheel_speed_rpm * LANES + l]
-    W[SUMMARY.max_left_wheel_speed_rpm * LANES + l] = (abs(left_rpm) if keep & (abs(left_rpm) > max_left)
-                                                       else max_left)
-    W[SUMMARY.max_right_wheel_speed_rpm * LANES + l] = (abs(right_rpm) if keep & (abs(right_rpm) > max_right)
-                                                        else max_right)
+    W[SUMMARY.max_left_wheel_speed_rpm * LANES + l] = select(keep & (abs(left_rpm) > max_left), abs(left_rpm), max_left)
+    W[SUMMARY.max_right_wheel_speed_rpm * LANES + l] = select(keep & (abs(right_rpm) > max_right), abs(right_rpm),
+                                                              max_right)
     lateral_g = W[OUTPUT.lateral_accel_ips2 * LANES + l] * W[CONTROL.inv_gravity_s2_per_in * LANES + l]
     first = _first_time(W, l, SUMMARY.first_liftoff_time_s, SUMMARY.forward_speed_at_liftoff_ips,
                         active & (first_lifting >= 0.0), t, forward, left_rpm, right_rpm, lateral_g)
     tire = W[SUMMARY.first_liftoff_tire_index * LANES + l]
-    W[SUMMARY.first_liftoff_tire_index * LANES + l] = first_lifting if first else tire
+    W[SUMMARY.first_liftoff_tire_index * LANES + l] = select(first, first_lifting, tire)
     roll_at = W[SUMMARY.roll_at_liftoff_deg * LANES + l]
-    W[SUMMARY.roll_at_liftoff_deg * LANES + l] = roll_deg if first else roll_at
+    W[SUMMARY.roll_at_liftoff_deg * LANES + l] = select(first, roll_deg, roll_at)
     _first_time(W, l, SUMMARY.tipup_time_s, SUMMARY.forward_speed_at_tipup_ips,
                 active & tipping, t, forward, left_rpm, right_rpm, lateral_g)
     overturning = _first_time(W, l, SUMMARY.overturn_time_s, SUMMARY.forward_speed_at_overturn_ips,

@@ -18,6 +18,7 @@ from numba.extending import overload
 from .dispatch import derivative, position_rates, variant_sizes
 from .flags import FAST
 from .layout import CONTROL, LANES, RATE, STAGE_START, STAGE_SUM, STATE
+from .select import select
 from .throttle import advance_segments
 
 
@@ -39,7 +40,7 @@ def euler_step(W, W_bits, dt_s, model, refused, segment, vehicles, plan_times_s,
         commit = active & (not bad)
         for i in range(n_states):
             old = W[(STATE + i) * LANES + l]
-            W[(STATE + i) * LANES + l] = old + W[(RATE + i) * LANES + l] * dt_s if commit else old
+            W[(STATE + i) * LANES + l] = select(commit, old + W[(RATE + i) * LANES + l] * dt_s, old)
 
 
 @njit(inline="always", **FAST)

@@ -10,6 +10,7 @@ from numba import njit
 
 from .flags import FAST
 from .layout import CONTROL, LANES, SEGMENT
+from .select import select
 
 NEVER_S = 1e300
 """``advance_at_s`` of a lane on its plan's last segment: it never advances."""
@@ -25,7 +26,7 @@ def load_segment(W, l, times_s, left, right, k, peak, last_segment):
     y0_r = right[k] * peak
     W[SEGMENT.t0_s * LANES + l] = t0
     W[SEGMENT.t1_s * LANES + l] = t1
-    W[SEGMENT.advance_at_s * LANES + l] = t1 if k < last_segment else NEVER_S
+    W[SEGMENT.advance_at_s * LANES + l] = select(k < last_segment, t1, NEVER_S)
     W[SEGMENT.left0 * LANES + l] = y0_l
     W[SEGMENT.right0 * LANES + l] = y0_r
     W[SEGMENT.left_per_s * LANES + l] = (left[k + 1] * peak - y0_l) / (t1 - t0)

@@ -11,6 +11,7 @@ import numpy as np
 from numba import njit
 
 from .flags import FAST
+from .select import select
 
 _INV_PIO2 = 6.36619772367581382433e-01
 # pi/2 split in three 33-bit pieces (fdlibm __ieee754_rem_pio2 "medium" reduction).
@@ -59,8 +60,8 @@ def sin_cos(x):
     one_minus_hz = 1.0 - hz
     c = one_minus_hz + (((1.0 - one_minus_hz) - hz) + (z * poly_c - r * tail))
     quadrant = k - 4.0 * np.floor(k * 0.25)
-    sin_x = s if quadrant == 0.0 else (c if quadrant == 1.0 else (-s if quadrant == 2.0 else -c))
-    cos_x = c if quadrant == 0.0 else (-s if quadrant == 1.0 else (-c if quadrant == 2.0 else s))
+    sin_x = select(quadrant == 0.0, s, select(quadrant == 1.0, c, select(quadrant == 2.0, -s, -c)))
+    cos_x = select(quadrant == 0.0, c, select(quadrant == 1.0, -s, select(quadrant == 2.0, -c, s)))
     return sin_x, cos_x
 
 
@@ -97,22 +98,22 @@ def _atan2_reduce(y, x):
     """The numerator and denominator of atan2's reduced argument t, |t| <= 0.66."""
     ax = abs(x)
     ay = abs(y)
-    big = ax if ax > ay else ay
-    small = ay if ax > ay else ax
+    big = select(ax > ay, ax, ay)
+    small = select(ax > ay, ay, ax)
     upper = small > 0.66 * big
-    numerator = small - big if upper else small
-    denominator = small + big if upper else big
-    return numerator, (denominator if denominator > 0.0 else 1.0), upper, ay > ax
+    numerator = select(upper, small - big, small)
+    denominator = select(upper, small + big, big)
+    return numerator, select(denominator > 0.0, denominator, 1.0), upper, ay > ax
 
 
 @njit(inline="always", **FAST)
 def _atan2_finish(t, p_over_q, upper, steep, x, y):
     z = t * t
     r = t + t * z * p_over_q
-    r = (_PIO4 + 0.5 * _MOREBITS) + r if upper else r
-    r = (_PIO2 - r) + _MOREBITS if steep else r
-    r = (_PI - r) + 2.0 * _MOREBITS if x < 0.0 else r
-    return -r if y < 0.0 else r
+    r = select(upper, (_PIO4 + 0.5 * _MOREBITS) + r, r)
+    r = select(steep, (_PIO2 - r) + _MOREBITS, r)
+    r = select(x < 0.0, (_PI - r) + 2.0 * _MOREBITS, r)
+    return select(y < 0.0, -r, r)
 
 
 @njit(inline="always", **FAST)

@@ -12,6 +12,7 @@ import numpy as np
 from numba import njit
 
 from ...flags import FAST
+from ...select import select
 from ...trig import atan2_pair
 
 _TWO_PI = 2.0 * math.pi
@@ -80,4 +81,4 @@ def reported_roll_pitch(a31, a32, a33, cos_pitch, roll_before, pitch_before):
     roll2 = _near(roll + math.pi, roll_before)
     first = (abs(pitch1 - pitch_before) + abs(roll1 - roll_before)
              <= abs(pitch2 - pitch_before) + abs(roll2 - roll_before))
-    return (roll1 if first else roll2), (pitch1 if first else pitch2)
+    return select(first, roll1, roll2), select(first, pitch1, pitch2)

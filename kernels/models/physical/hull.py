@@ -12,6 +12,7 @@ from numba import njit
 
 from ...flags import FAST
 from ...layout import LANES
+from ...select import select
 from .layout import ATTITUDE, ATTITUDE_RATE, CORNER_FROM_G, DERIVED, HULL, HULL_CORNER, P
 from .terrain import (
     GATE_MARGIN_IN,
@@ -37,7 +38,7 @@ def lowest_corner_height(W, l, gx, gy, gz, nx, ny, nz):
     for axis, nb in ((0, nbx), (1, nby), (2, nbz)):
         low = nb * W[(CORNER_FROM_G + axis) * LANES + l]       # corner 0: rear, left, top
         high = nb * W[(CORNER_FROM_G + 3 * 7 + axis) * LANES + l]  # corner 7: front, right, bottom
-        height += low if low < high else high
+        height += select(low < high, low, high)
     return height
 
 
@@ -87,12 +88,12 @@ def hull_forces(W, l, plank, gx, gy, gz, vx, vy, vz):
             depth = -distance
         fx, fy, fz = corner_force(depth, nx, ny, nz, cvx, cvy, cvz, stiffness, damping, mu, v_sat)
         touching = on & (depth > 0.0)
-        fsx = fsx + fx if touching else fsx
-        fsy = fsy + fy if touching else fsy
-        fsz = fsz + fz if touching else fsz
-        msx = msx + (ry * fz - rz * fy) if touching else msx
-        msy = msy + (rz * fx - rx * fz) if touching else msy
-        msz = msz + (rx * fy - ry * fx) if touching else msz
+        fsx = select(touching, fsx + fx, fsx)
+        fsy = select(touching, fsy + fy, fsy)
+        fsz = select(touching, fsz + fz, fsz)
+        msx = select(touching, msx + (ry * fz - rz * fy), msx)
+        msy = select(touching, msy + (rz * fx - rx * fz), msy)
+        msz = select(touching, msz + (rx * fy - ry * fx), msz)
     W[HULL.fx_lbf * LANES + l] += fsx
     W[HULL.fy_lbf * LANES + l] += fsy
     W[HULL.fz_lbf * LANES + l] += fsz
@@ -108,12 +109,12 @@ def corner_force(depth, nx, ny, nz, cvx, cvy, cvz, stiffness, damping, mu, v_sat
     (never pulling) and Coulomb friction regularized below the speed v_sat (in/s)."""
     v_n = cvx * nx + cvy * ny + cvz * nz
     f_n = stiffness * depth - damping * v_n
-    f_n = f_n if f_n > 0.0 else 0.0
+    f_n = select(f_n > 0.0, f_n, 0.0)
     tx = cvx - v_n * nx
     ty = cvy - v_n * ny
     tz = cvz - v_n * nz
     speed = math.sqrt(tx * tx + ty * ty + tz * tz)
-    scale = -mu * f_n / (speed if speed > v_sat else v_sat)
+    scale = -mu * f_n / select(speed > v_sat, speed, v_sat)
     return f_n * nx + scale * tx, f_n * ny + scale * ty, f_n * nz + scale * tz
 
 
@@ -174,12 +175,12 @@ def heightfield_corner_forces(W, l, k, gz, vx, vy, vz, inv_spacing):
     touching = hull_meets_heightfield(W, l) & (depth > 0.0)
     # the same sums as hull_forces's: its register sums start at 0, and so do these
     # rows on a heightfield lane (the plane gives it nothing)
-    W[HULL.fx_lbf * LANES + l] = W[HULL.fx_lbf * LANES + l] + fx if touching else W[HULL.fx_lbf * LANES + l]
-    W[HULL.fy_lbf * LANES + l] = W[HULL.fy_lbf * LANES + l] + fy if touching else W[HULL.fy_lbf * LANES + l]
-    W[HULL.fz_lbf * LANES + l] = W[HULL.fz_lbf * LANES + l] + fz if touching else W[HULL.fz_lbf * LANES + l]
+    W[HULL.fx_lbf * LANES + l] = select(touching, W[HULL.fx_lbf * LANES + l] + fx, W[HULL.fx_lbf * LANES + l])
+    W[HULL.fy_lbf * LANES + l] = select(touching, W[HULL.fy_lbf * LANES + l] + fy, W[HULL.fy_lbf * LANES + l])
+    W[HULL.fz_lbf * LANES + l] = select(touching, W[HULL.fz_lbf * LANES + l] + fz, W[HULL.fz_lbf * LANES + l])
     mx = W[HULL.mx_g_in_lbf * LANES + l]
     my = W[HULL.my_g_in_lbf * LANES + l]
     mz = W[HULL.mz_g_in_lbf * LANES + l]
-    W[HULL.mx_g_in_lbf * LANES + l] = mx + (ry * fz - rz * fy) if touching else mx
-    W[HULL.my_g_in_lbf * LANES + l] = my + (rz * fx - rx * fz) if touching else my
-    W[HULL.mz_g_in_lbf * LANES + l] = mz + (rx * fy - ry * fx) if touching else mz
+    W[HULL.mx_g_in_lbf * LANES + l] = select(touching, mx + (ry * fz - rz * fy), mx)
+    W[HULL.my_g_in_lbf * LANES + l] = select(touching, my + (rz * fx - rx * fz), my)
+    W[HULL.mz_g_in_lbf * LANES + l] = select(touching, mz + (rx * fy - ry * fx), mz)

@@ -16,6 +16,7 @@ from numba import njit
 
 from ...flags import FAST
 from ...layout import CONTROL, LANES
+from ...select import select
 from ...trig import sin_cos
 from .layout import BLOCK, DERIVED, GRID_START, HEIGHTFIELD, HEIGHTFIELD_CELL, PLANK, PLANK_ROWS, PLANK_STRIDE
 
@@ -49,12 +50,12 @@ def tilt_plane(W):
             nx, ny, nz = plane_normal(W[DERIVED.tan_grade * LANES + l], sin_c / cos_c)
             on = W[DERIVED.tilting * LANES + l] != 0.0
             ground_normal = W[DERIVED.ground_normal * LANES + l] != 0.0
-            W[DERIVED.normal_x * LANES + l] = nx if on else W[DERIVED.normal_x * LANES + l]
-            W[DERIVED.normal_y * LANES + l] = ny if on else W[DERIVED.normal_y * LANES + l]
-            W[DERIVED.normal_z * LANES + l] = nz if on else W[DERIVED.normal_z * LANES + l]
-            W[DERIVED.down_x * LANES + l] = -nx if on & ground_normal else W[DERIVED.down_x * LANES + l]
-            W[DERIVED.down_y * LANES + l] = -ny if on & ground_normal else W[DERIVED.down_y * LANES + l]
-            W[DERIVED.down_z * LANES + l] = -nz if on & ground_normal else W[DERIVED.down_z * LANES + l]
+            W[DERIVED.normal_x * LANES + l] = select(on, nx, W[DERIVED.normal_x * LANES + l])
+            W[DERIVED.normal_y * LANES + l] = select(on, ny, W[DERIVED.normal_y * LANES + l])
+            W[DERIVED.normal_z * LANES + l] = select(on, nz, W[DERIVED.normal_z * LANES + l])
+            W[DERIVED.down_x * LANES + l] = select(on & ground_normal, -nx, W[DERIVED.down_x * LANES + l])
+            W[DERIVED.down_y * LANES + l] = select(on & ground_normal, -ny, W[DERIVED.down_y * LANES + l])
+            W[DERIVED.down_z * LANES + l] = select(on & ground_normal, -nz, W[DERIVED.down_z * LANES + l])
 
 
 @njit(inline="always", **FAST)
@@ -77,18 +78,18 @@ def plank_distance(W, l, plank, px, py, pz):
     # lower half is under the plane, so only its top edges are ever met
     qa = abs(across) - (half_width - radius)
     qu = abs(up) - (height - radius)
-    oa = qa if qa > 0.0 else 0.0
-    ou = qu if qu > 0.0 else 0.0
+    oa = select(qa > 0.0, qa, 0.0)
+    ou = select(qu > 0.0, qu, 0.0)
     outer = math.sqrt(oa * oa + ou * ou)
-    inner = qa if qa > qu else qu
-    inner = inner if inner < 0.0 else 0.0
+    inner = select(qa > qu, qa, qu)
+    inner = select(inner < 0.0, inner, 0.0)
     distance = outer + inner - radius
     rounded = outer > _TINY
-    inv = 1.0 / outer if rounded else 0.0
-    ga = oa * inv if rounded else (1.0 if qa > qu else 0.0)
-    gu = ou * inv if rounded else (0.0 if qa > qu else 1.0)
-    ga = -ga if across < 0.0 else ga
-    gu = -gu if up < 0.0 else gu
+    inv = select(rounded, 1.0 / outer, 0.0)
+    ga = select(rounded, oa * inv, select(qa > qu, 1.0, 0.0))
+    gu = select(rounded, ou * inv, select(qa > qu, 0.0, 1.0))
+    ga = select(across < 0.0, -ga, ga)
+    gu = select(up < 0.0, -gu, gu)
     return distance, ga * mx + gu * nx, ga * my + gu * ny, ga * mz + gu * nz
 
 
@@ -123,14 +124,14 @@ def grid_cell(x, y, n_x, n_y, x0, y0, inv_spacing):
     v = (y - y0) * inv_spacing
     inside_u = (u > 0.0) & (u < n_x - 1.0)
     inside_v = (v > 0.0) & (v < n_y - 1.0)
-    u = u if u > 0.0 else 0.0
-    u = u if u < n_x - 1.0 else n_x - 1.0
-    v = v if v > 0.0 else 0.0
-    v = v if v < n_y - 1.0 else n_y - 1.0
+    u = select(u > 0.0, u, 0.0)
+    u = select(u < n_x - 1.0, u, n_x - 1.0)
+    v = select(v > 0.0, v, 0.0)
+    v = select(v < n_y - 1.0, v, n_y - 1.0)
     i = float(int(u))  # u, v >= 0 here: truncation is the floor, and vectorizes
     j = float(int(v))
-    i = i if i < n_x - 2.0 else n_x - 2.0
-    j = j if j < n_y - 2.0 else n_y - 2.0
+    i = select(i < n_x - 2.0, i, n_x - 2.0)
+    j = select(j < n_y - 2.0, j, n_y - 2.0)
     return j * n_x + i, u - i, v - j, inside_u, inside_v
 
 
@@ -142,8 +143,8 @@ def bilinear(fu, fv, h00, h10, h01, h11, inside_u, inside_v, inv_spacing):
     h = (1.0 - fv) * ((1.0 - fu) * h00 + fu * h10) + fv * ((1.0 - fu) * h01 + fu * h11)
     dh_du = (1.0 - fv) * (h10 - h00) + fv * (h11 - h01)
     dh_dv = (1.0 - fu) * (h01 - h00) + fu * (h11 - h10)
-    dh_dx = dh_du * inv_spacing if inside_u else 0.0
-    dh_dy = dh_dv * inv_spacing if inside_v else 0.0
+    dh_dx = select(inside_u, dh_du * inv_spacing, 0.0)
+    dh_dy = select(inside_v, dh_dv * inv_spacing, 0.0)
     return h, dh_dx, dh_dy
 
 
@@ -174,8 +175,8 @@ def heightfield_cell(W, l, x, y, n_x, n_y, x0, y0, inv_spacing):
     W[HEIGHTFIELD_CELL.node * LANES + l] = node
     W[HEIGHTFIELD_CELL.fu * LANES + l] = fu
     W[HEIGHTFIELD_CELL.fv * LANES + l] = fv
-    W[HEIGHTFIELD_CELL.inside_u * LANES + l] = 1.0 if inside_u else 0.0
-    W[HEIGHTFIELD_CELL.inside_v * LANES + l] = 1.0 if inside_v else 0.0
+    W[HEIGHTFIELD_CELL.inside_u * LANES + l] = select(inside_u, 1.0, 0.0)
+    W[HEIGHTFIELD_CELL.inside_v * LANES + l] = select(inside_v, 1.0, 0.0)
 
 
 @njit(inline="always", **FAST)

@@ -10,6 +10,7 @@ from numba import njit
 
 from ...flags import FAST
 from ...layout import LANES
+from ...select import select
 from ..thesis.tire import friction_forces
 from .layout import DERIVED, SIDE, P
 from .terrain import heightfield_cell_distance, plank_distance, plank_exists
@@ -26,26 +27,26 @@ def side_shape(ux, uy, uz, dx, dy, dz, radius, half_width, torus, disc):
     and 1 / s (0 where s <= 1e-12): s = |u x d|, the length of the tread's direction."""
     c = ux * dx + uy * dy + uz * dz
     s_sq = 1.0 - c * c
-    s = math.sqrt(s_sq if s_sq > 0.0 else 0.0)
-    inv_s = 1.0 / s if s > 1e-12 else 0.0
+    s = math.sqrt(select(s_sq > 0.0, s_sq, 0.0))
+    inv_s = select(s > 1e-12, 1.0 / s, 0.0)
     ex = (dx - c * ux) * inv_s  # the wheel plane's down direction
     ey = (dy - c * uy) * inv_s
     ez = (dz - c * uz) * inv_s
     ring = radius - half_width
-    sigma = (1.0 if c > 0.0 else 0.0) - (1.0 if c < 0.0 else 0.0)  # a level disc: its tread's centre
+    sigma = select(c > 0.0, 1.0, 0.0) - select(c < 0.0, 1.0, 0.0)  # a level disc: its tread's centre
     # sphere R d; torus (R - r) e + r d; disc R e + r sigma u
     ox = radius * dx
     oy = radius * dy
     oz = radius * dz
     extent = radius
-    ox = ring * ex + half_width * dx if torus else ox
-    oy = ring * ey + half_width * dy if torus else oy
-    oz = ring * ez + half_width * dz if torus else oz
-    extent = ring * s + half_width if torus else extent
-    ox = radius * ex + half_width * sigma * ux if disc else ox
-    oy = radius * ey + half_width * sigma * uy if disc else oy
-    oz = radius * ez + half_width * sigma * uz if disc else oz
-    extent = radius * s + half_width * abs(c) if disc else extent
+    ox = select(torus, ring * ex + half_width * dx, ox)
+    oy = select(torus, ring * ey + half_width * dy, oy)
+    oz = select(torus, ring * ez + half_width * dz, oz)
+    extent = select(torus, ring * s + half_width, extent)
+    ox = select(disc, radius * ex + half_width * sigma * ux, ox)
+    oy = select(disc, radius * ey + half_width * sigma * uy, oy)
+    oz = select(disc, radius * ez + half_width * sigma * uz, oz)
+    extent = select(disc, radius * s + half_width * abs(c), extent)
     return ox, oy, oz, extent, s_sq, inv_s
 
 
@@ -103,12 +104,12 @@ def contact_force(W, l, side_row, vx, vy, vz, nx, ny, nz, deflection, rx, ry, rz
     in_contact = deflection > 0.0
     v_nor = nx * vx + ny * vy + nz * vz
     f_tire = stiffness * deflection - damping * v_nor
-    f_tire = (f_tire if f_tire > 0.0 else 0.0) if unilateral else f_tire
+    f_tire = select(unilateral, select(f_tire > 0.0, f_tire, 0.0), f_tire)
     # the rim: the tire's shape scaled about the hub by 1 - rim_fraction
     stop = rim_fraction * extent
     f_stop = stop_stiffness * (deflection - stop) - stop_damping * v_nor
-    f_stop = (f_stop if f_stop > 0.0 else 0.0) if unilateral else f_stop
-    f_stop = f_stop if rim_stop & (deflection > stop) else 0.0
+    f_stop = select(unilateral, select(f_stop > 0.0, f_stop, 0.0), f_stop)
+    f_stop = select(rim_stop & (deflection > stop), f_stop, 0.0)
     f_nor = f_tire + f_stop
     # a unilateral tire whose force is clamped to 0 is not pressing on the ground: it is
     # leaving it faster than it springs back, so it does not count as touching
@@ -116,9 +117,9 @@ def contact_force(W, l, side_row, vx, vy, vz, nx, ny, nz, deflection, rx, ry, rz
 
     # rolling direction, listing: -(w x rho) along the ground (the axle's u x rho when
     # still), so a chassis turning about any axis rolls its wheels that way
-    ax = wx if spinning else ux
-    ay = wy if spinning else uy
-    az = wz if spinning else uz
+    ax = select(spinning, wx, ux)
+    ay = select(spinning, wy, uy)
+    az = select(spinning, wz, uz)
     px = ay * rz - az * ry
     py = az * rx - ax * rz
     pz = ax * ry - ay * rx
@@ -126,7 +127,7 @@ def contact_force(W, l, side_row, vx, vy, vz, nx, ny, nz, deflection, rx, ry, rz
     # -(w x rho) . t (t . n = 0, so w x rho's part along n does not count), the sign
     # choosing +-t (a tire lying on its side, |u x n| ~ 0, keeps the listing's direction)
     tread_speed = -(px * tx + py * ty + pz * tz) * inv_t
-    sign_t = -inv_t if tread_speed < 0.0 else inv_t  # so +-t gives the same r below
+    sign_t = select(tread_speed < 0.0, -inv_t, inv_t)  # so +-t gives the same r below
     # listing: along w x rho projected on the ground; computed only where some lane of
     # the block needs it, and a tread lane's values do not depend on whether it is (the
     # choice below stays in either kind of block: without it LLVM fuses the tread's
@@ -140,16 +141,16 @@ def contact_force(W, l, side_row, vx, vy, vz, nx, ny, nz, deflection, rx, ry, rz
         pz = pz - along_n * nz
         p_sq = px * px + py * py + pz * pz
         p_norm = math.sqrt(p_sq)
-        inv_p = 1.0 / p_norm if p_sq > _TINY_SQ else 0.0
+        inv_p = select(p_sq > _TINY_SQ, 1.0 / p_norm, 0.0)
     r_x = -px * inv_p
     r_y = -py * inv_p
     r_z = -pz * inv_p
-    v_roll = p_norm if spinning else 0.0
+    v_roll = select(spinning, p_norm, 0.0)
     tread = (W[DERIVED.tread_rolling * LANES + l] != 0.0) & (inv_t > 0.0)
-    r_x = tx * sign_t if tread else r_x
-    r_y = ty * sign_t if tread else r_y
-    r_z = tz * sign_t if tread else r_z
-    v_roll = (abs(tread_speed) if spinning else 0.0) if tread else v_roll
+    r_x = select(tread, tx * sign_t, r_x)
+    r_y = select(tread, ty * sign_t, r_y)
+    r_z = select(tread, tz * sign_t, r_z)
+    v_roll = select(tread, select(spinning, abs(tread_speed), 0.0), v_roll)
     # lateral = normal x rolling
     l_x = ny * r_z - nz * r_y
     l_y = nz * r_x - nx * r_z
@@ -163,11 +164,11 @@ def contact_force(W, l, side_row, vx, vy, vz, nx, ny, nz, deflection, rx, ry, rz
     fx = f_nor * nx + f_rol * r_x + f_lat * l_x
     fy = f_nor * ny + f_rol * r_y + f_lat * l_y
     fz = f_nor * nz + f_rol * r_z + f_lat * l_z
-    fx = fx if in_contact else 0.0
-    fy = fy if in_contact else 0.0
-    fz = fz if in_contact else 0.0
-    f_stop = f_stop if in_contact else 0.0
-    f_nor = f_nor if in_contact else 0.0
+    fx = select(in_contact, fx, 0.0)
+    fy = select(in_contact, fy, 0.0)
+    fz = select(in_contact, fz, 0.0)
+    f_stop = select(in_contact, f_stop, 0.0)
+    f_nor = select(in_contact, f_nor, 0.0)
     return fx, fy, fz, f_stop, f_nor, in_contact
 
 
@@ -179,7 +180,7 @@ def tread_direction(ux, uy, uz, nx, ny, nz, s_sq, inv_s):
     tx = uy * nz - uz * ny
     ty = uz * nx - ux * nz
     tz = ux * ny - uy * nx
-    return tx, ty, tz, (inv_s if s_sq > 1e-12 else 0.0)
+    return tx, ty, tz, select(s_sq > 1e-12, inv_s, 0.0)
 
 
 @njit(inline="always", **FAST)
@@ -225,15 +226,15 @@ def tire_contact(W, l, side_row, hx, hy, hz, vx, vy, vz, listing):
         # gets the same bits here as in a block that has no listing lane (LLVM fuses
         # multiplies and adds differently across a choice)
         rho_z_listing = -tan_slope * hx - hz
-        n_z_listing = -1.0 if rho_z_listing > 0.0 else 1.0
-        nx = nx_g if ground_normal else 0.0
-        ny = ny_g if ground_normal else 0.0
-        nz = nz_g if ground_normal else n_z_listing
-        deflection = deflection if ground_normal else extent - abs(rho_z_listing)
-        rx = rx if ground_normal else ox
-        ry = ry if ground_normal else oy
-        rz = rz if ground_normal else rho_z_listing
-        deflection = -1.0 if W[DERIVED.heightfield * LANES + l] != 0.0 else deflection  # no plane there
+        n_z_listing = select(rho_z_listing > 0.0, -1.0, 1.0)
+        nx = select(ground_normal, nx_g, 0.0)
+        ny = select(ground_normal, ny_g, 0.0)
+        nz = select(ground_normal, nz_g, n_z_listing)
+        deflection = select(ground_normal, deflection, extent - abs(rho_z_listing))
+        rx = select(ground_normal, rx, ox)
+        ry = select(ground_normal, ry, oy)
+        rz = select(ground_normal, rz, rho_z_listing)
+        deflection = select(W[DERIVED.heightfield * LANES + l] != 0.0, -1.0, deflection)  # no plane there
     # a tilt table's surface at C moves at w_t (0, C_z, -C_y) (it turns by -w_t about x):
     # the contact feels the hub's velocity relative to it
     tilt_rate = W[DERIVED.tilt_rate_rad_per_s * LANES + l]
@@ -249,9 +250,9 @@ def tire_contact(W, l, side_row, hx, hy, hz, vx, vy, vz, listing):
         listing)
     if not listing:
         return fx, fy, fz, rx, ry, rz, f_stop, f_nor, in_contact
-    load = f_nor if ground_normal else -fz
+    load = select(ground_normal, f_nor, -fz)
     # stop_arm's moment is for the normal above the ground; the listing's reverses below it
-    return fx, fy, fz, rx, ry, rz, (f_stop if ground_normal else -n_z_listing * f_stop), load, in_contact
+    return fx, fy, fz, rx, ry, rz, select(ground_normal, f_stop, -n_z_listing * f_stop), load, in_contact
 
 
 @njit(inline="always", **FAST)
@@ -272,7 +273,7 @@ def surface_tire_contact(W, l, side_row, distance, nx, ny, nz, exists, vx, vy, v
                                     W[DERIVED.tire_half_width_in * LANES + l],
                                     W[DERIVED.torus * LANES + l] != 0.0, W[DERIVED.disc * LANES + l] != 0.0)
     deflection = extent - distance
-    deflection = deflection if exists else -1.0
+    deflection = select(exists, deflection, -1.0)
     rx = ox + deflection * nx
     ry = oy + deflection * ny
     rz = oz + deflection * nz

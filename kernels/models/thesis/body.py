@@ -19,6 +19,7 @@ from numba import njit
 
 from ...flags import FAST
 from ...layout import CONTROL, LANES, OUTPUT
+from ...select import select
 from ...throttle import throttle_at
 from ...trig import sin_cos
 from .layout import (
@@ -191,8 +192,8 @@ def _tire_on_chassis(W, l, tire):
     W[(out + TIRE_OUTPUT.mz_g_in_lbf) * LANES + l] = dx * fy - dy * fx
     W[(out + TIRE_OUTPUT.mx_hub_in_lbf) * LANES + l] = -(rho_z * fy)
     W[(out + TIRE_OUTPUT.my_hub_in_lbf) * LANES + l] = rho_z * fx
-    W[(OUTPUT.normal_force_LF_lbf + tire) * LANES + l] = -fz if in_contact else 0.0
-    W[(OUTPUT.contact_LF + tire) * LANES + l] = 1.0 if in_contact else 0.0
+    W[(OUTPUT.normal_force_LF_lbf + tire) * LANES + l] = select(in_contact, -fz, 0.0)
+    W[(OUTPUT.contact_LF + tire) * LANES + l] = select(in_contact, 1.0, 0.0)
 
 
 @njit(inline="always", **FAST)

@@ -5,6 +5,7 @@ import math
 from numba import njit
 
 from ...flags import FAST
+from ...select import select
 from .terrain import ground_z_below
 
 
@@ -34,11 +35,11 @@ def rolling_direction(wx, wy, wz, axle_x, axle_y, spin_threshold_sq):
     the direction is shared by the side's three tires (rounding aside).
     """
     spinning = wx * wx + wy * wy + wz * wz > spin_threshold_sq
-    ex = wy if spinning else axle_y
-    ey = -wx if spinning else -axle_x
+    ex = select(spinning, wy, axle_y)
+    ey = select(spinning, -wx, -axle_x)
     norm = math.sqrt(ex * ex + ey * ey)
     inv_norm = 1.0 / norm
-    return ex * inv_norm, ey * inv_norm, (norm if spinning else 0.0)
+    return ex * inv_norm, ey * inv_norm, select(spinning, norm, 0.0)
 
 
 @njit(inline="always", **FAST)
@@ -48,13 +49,13 @@ def friction_forces(f_nor, slip, v_lat, v_roll, mu, mu_rr, inv_vsat_trac, inv_vs
     coefficient rises linearly with its speed and saturates at 1 / inv_vsat (in/s)."""
     # min([x 1]) as Octave computes it (a NaN x gives 1); sign(x) as MATLAB's
     mu_trac = abs(slip) * inv_vsat_trac
-    mu_trac = mu * (mu_trac if mu_trac < 1.0 else 1.0)
+    mu_trac = mu * select(mu_trac < 1.0, mu_trac, 1.0)
     mu_lat = abs(v_lat) * inv_vsat_lat
-    mu_lat = mu * (mu_lat if mu_lat < 1.0 else 1.0)
+    mu_lat = mu * select(mu_lat < 1.0, mu_lat, 1.0)
     mu_roll = v_roll * inv_vsat_rr
-    mu_roll = mu_rr * (mu_roll if mu_roll < 1.0 else 1.0)
-    sign_slip = (1.0 if slip > 0.0 else 0.0) - (1.0 if slip < 0.0 else 0.0)
-    sign_lat = (1.0 if v_lat > 0.0 else 0.0) - (1.0 if v_lat < 0.0 else 0.0)
+    mu_roll = mu_rr * select(mu_roll < 1.0, mu_roll, 1.0)
+    sign_slip = select(slip > 0.0, 1.0, 0.0) - select(slip < 0.0, 1.0, 0.0)
+    sign_lat = select(v_lat > 0.0, 1.0, 0.0) - select(v_lat < 0.0, 1.0, 0.0)
     f_rol = mu_trac * f_nor * sign_slip + (-(mu_roll * f_nor))
     f_lat = -mu_lat * f_nor * sign_lat
     return f_rol, f_lat
@@ -107,7 +108,7 @@ def tire_contact(hub_x, hub_y, hub_z, hub_vx, hub_vy, hub_vz, roll_ux, roll_uy, 
 
     # normal (ground to hub) -rho/|rho| = (0, 0, n_z); rolling direction -(w x rho)/|w x rho|
     # = n_z (roll_ux, roll_uy); lateral = normal x rolling = (-roll_uy, roll_ux)
-    n_z = -1.0 if rho_z > 0.0 else 1.0
+    n_z = select(rho_z > 0.0, -1.0, 1.0)
     r_x = n_z * roll_ux
     r_y = n_z * roll_uy
     v_roll = rolling_radius * spin

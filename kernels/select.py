@@ -1,0 +1,29 @@
+"""A branch-free conditional for the lane loops.
+
+``select(condition, if_true, if_false)`` is ``if_true if condition else if_false`` with
+both values computed: one LLVM ``select`` instruction. A conditional expression is three
+basic blocks in Numba's IR, and an inlined function's IR is copied block by block with
+its whole variable scope each time (``numba.core.inline_closurecall.InlineWorker``), so
+the lane loops' few hundred conditionals made most of the compile time; LLVM turns
+those blocks into the same ``select`` anyway.
+"""
+
+from numba import types
+from numba.extending import intrinsic
+
+
+@intrinsic
+def select(typingctx, condition, if_true, if_false):
+    """``if_true`` where ``condition`` holds, else ``if_false`` (numbers or booleans)."""
+    result = typingctx.unify_types(types.unliteral(if_true), types.unliteral(if_false))
+    if result is None or not isinstance(result, (types.Number, types.Boolean)):
+        return None
+    signature = result(condition, if_true, if_false)
+
+    def codegen(context, builder, sig, args):
+        condition_value, true_value, false_value = args
+        condition_bit = context.cast(builder, condition_value, sig.args[0], types.boolean)
+        true_value = context.cast(builder, true_value, sig.args[1], result)
+        false_value = context.cast(builder, false_value, sig.args[2], result)
+        return builder.select(condition_bit, true_value, false_value)
+    return signature, codegen
