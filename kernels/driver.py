@@ -13,8 +13,10 @@ One loop serves summaries and trajectories: with ``record_every`` > 0 it also re
 every ``record_every``-th step of each vehicle.
 """
 
+import gc
 import math
 from concurrent.futures import ThreadPoolExecutor
+from contextlib import contextmanager
 
 import numba
 import numpy as np
@@ -161,7 +163,7 @@ def _record_trajectories(W, vehicles, record_every, n_states, traj, traj_rows):
             traj_rows[v] = r + 1
 
 
-@njit(**FAST)
+@njit(inline="always", **FAST)  # into run_chunk: one library to optimize and link, not two
 def _run_chunk(model, integrator, first, stop, stride, params, plan_times_s, plan_left,
                plan_right, plan_rows, peak, exit_mode, dt_s, overturn_roll_deg, record_every,
                out, traj, traj_rows, terrain_grid):
@@ -283,7 +285,8 @@ def run_batch(model, integrator, params, plan_times_s, plan_left, plan_right, pl
     runner = _compiled_chunk(model, integrator, arrays + tail)
     first = 0
     if runner is None:  # first call of this pair and these types: compile (or load) it
-        run_chunk(model, integrator, 0, n, n_chunks, *arrays, *tail)
+        with _collector_relaxed():
+            run_chunk(model, integrator, 0, n, n_chunks, *arrays, *tail)
         runner = _compiled_chunk(model, integrator, arrays + tail) or run_chunk
         first = 1
 
@@ -303,6 +306,25 @@ def run_batch(model, integrator, params, plan_times_s, plan_left, plan_right, pl
 
 
 _NO_GRID = np.zeros(0)
+
+
+COMPILE_GC_THRESHOLDS = (100_000, 20, 20)
+"""Python's garbage-collector thresholds while Numba compiles (the default is (700, 10,
+10)). A compile builds millions of IR objects that live until it ends, so frequent
+collections walk them again and again for little to free. Measured 2026-12-16, first
+result from an empty cache: thesis 14.7 -> 12.8 s (peak 332 -> 367 MB), physical 43.5
+-> 41.9 s (449 -> 567 MB); with the collector off, 13.0 s and 39.1 s but 450 and 815 MB."""
+
+
+@contextmanager
+def _collector_relaxed():
+    """Collect garbage less often (``COMPILE_GC_THRESHOLDS``) for the duration."""
+    before = gc.get_threshold()
+    gc.set_threshold(*COMPILE_GC_THRESHOLDS)
+    try:
+        yield
+    finally:
+        gc.set_threshold(*before)
 
 _COMPILED = {}
 """(model, integrator, argument types) -> run_chunk's compiled entry point."""
