@@ -11,7 +11,13 @@ the listing's, and they gained nothing when measured. Under ``nnan``/``ninf`` an
 
 ``EXACT``: code that must see NaN and infinity as they are (a lane's initialization
 and its summary), never inlined into FAST code at the Numba level.
+
+Both compile with ``kernels.compiler.KernelCompiler``: Numba's pipeline, with the
+layout's row arithmetic folded to constants before typing (a shorter cold start, the
+same machine code).
 """
 
-FAST = {"error_model": "numpy", "fastmath": {"contract", "nnan", "ninf"}}
-EXACT = {"error_model": "numpy", "fastmath": {"contract"}}
+from .compiler import KernelCompiler
+
+FAST = {"error_model": "numpy", "fastmath": {"contract", "nnan", "ninf"}, "pipeline_class": KernelCompiler}
+EXACT = {"error_model": "numpy", "fastmath": {"contract"}, "pipeline_class": KernelCompiler}

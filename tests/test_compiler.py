@@ -1,0 +1,88 @@
+"""kernels.compiler: the kernels' pipeline folds layout arithmetic, and nothing else.
+
+A kernel compiled with ``KernelCompiler`` must compute what Numba's own pipeline
+computes; the fields of a global named tuple, and integer arithmetic on constants, must
+reach typing as constants (that is the compile time it saves); anything that is not a
+Python int known at compile time must be left alone.
+"""
+
+import re
+from collections import namedtuple
+
+import numpy as np
+import pytest
+from numba import njit
+
+from kernels.compiler import KernelCompiler
+from kernels.flags import FAST
+from kernels.layout import CONTROL, LANES, SUMMARY
+
+Rows = namedtuple("Rows", "first second ratio flag")
+ROWS = Rows(3, 5, 0.5, True)
+STRIDE = 7
+
+
+def _both(function):
+    """(function under Numba's pipeline, function under the kernels')."""
+    return njit(function), njit(pipeline_class=KernelCompiler)(function)
+
+
+def _layout_reads(W, l):
+    return (W[CONTROL.t_s * LANES + l] + 2.0 * W[(SUMMARY.distance_travelled_in + 1) * LANES + l]
+            - W[(ROWS.second - ROWS.first) * STRIDE + l // 2])
+
+
+def _non_integers(W, l):
+    # a float field, a bool field, a division of constants by zero: none is folded
+    scale = ROWS.ratio * STRIDE
+    return W[l] * scale + (1.0 if ROWS.flag else 0.0) + (W[l] if l > 0 else STRIDE // (STRIDE - 7))
+
+
+def _reassigned(W, l):
+    row = ROWS.first
+    if l > 2:
+        row = ROWS.second
+    return W[row * LANES + l]
+
+
+def _typed_ir(dispatcher):
+    (signature,) = dispatcher.signatures
+    return dispatcher.overloads[signature].type_annotation.__str__()
+
+
+@pytest.mark.parametrize("function", [_layout_reads, _non_integers, _reassigned])
+def test_the_kernels_pipeline_computes_what_numbas_computes(function):
+    W = np.random.default_rng(3).normal(size=4096)
+    numba_default, kernels = _both(function)
+    for lane in range(1, LANES):  # lane 0 of _non_integers divides by zero
+        assert kernels(W, lane) == numba_default(W, lane)
+
+
+def test_named_tuple_fields_and_their_integer_arithmetic_reach_typing_as_constants():
+    _, kernels = _both(_layout_reads)
+    kernels(np.zeros(4096), 1)
+    typed = _typed_ir(kernels)
+    assert "getattr" not in typed
+    assert f"const(int, {CONTROL.t_s * LANES})" in typed
+    assert f"const(int, {(SUMMARY.distance_travelled_in + 1) * LANES})" in typed
+    assert f"const(int, {(ROWS.second - ROWS.first) * STRIDE})" in typed
+
+
+def test_a_float_field_a_bool_field_and_a_division_by_zero_are_left_alone():
+    _, kernels = _both(_non_integers)
+    kernels(np.zeros(64), 1)
+    typed = _typed_ir(kernels)
+    assert "attr=ratio" in typed and "attr=flag" in typed
+    assert re.search(r"\$binop_sub[\d.]+ = const\(int, 0\)", typed)  # STRIDE - 7, folded
+    assert re.search(r"= \$[\w.]+ // \$binop_sub", typed)  # STRIDE // 0, left to run (and raise)
+
+
+def test_a_row_assigned_on_two_paths_stays_a_variable():
+    numba_default, kernels = _both(_reassigned)
+    W = np.arange(4096.0)
+    assert [kernels(W, lane) for lane in range(LANES)] == [numba_default(W, lane) for lane in range(LANES)]
+    assert [kernels(W, lane) for lane in (1, 3)] == [ROWS.first * LANES + 1, ROWS.second * LANES + 3]
+
+
+def test_the_kernels_flags_use_the_kernels_pipeline():
+    assert FAST["pipeline_class"] is KernelCompiler
