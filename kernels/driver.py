@@ -224,9 +224,9 @@ def _run_chunk(model, integrator, first, stop, stride, params, plan_times_s, pla
 def run_chunk(model, integrator, first, stop, stride, params, plan_times_s, plan_left,
               plan_right, plan_rows, peak, exit_mode, dt_s, overturn_roll_deg, record_every,
               out, traj, traj_rows, terrain_grid):
-    """``_run_chunk`` compiled for the literal (model, integrator) pair, releasing the GIL
-    so chunks run in parallel threads. The body stays this small because a call with
-    plain ints is typed once before Numba asks for the literals."""
+    """``_run_chunk`` (inlined here) compiled for the literal (model, integrator) pair,
+    releasing the GIL so chunks run in parallel threads. A call with plain ints is
+    typed once, then Numba asks for the literals (``numba.literally``)."""
     numba.literally(model)
     numba.literally(integrator)
     _run_chunk(model, integrator, first, stop, stride, params, plan_times_s, plan_left,
