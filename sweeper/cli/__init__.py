@@ -11,7 +11,6 @@ import os
 import sys
 import warnings
 
-from ..run.interrupts import remembered
 from ..sweeps.spec import InputWarning
 from . import info, run, simulate, uncertainty, version
 
@@ -50,7 +49,7 @@ def main(argv=None):
     if QUIET_RESOURCE_TRACKER not in sys.warnoptions:
         sys.warnoptions.append(QUIET_RESOURCE_TRACKER)
     try:
-        with remembered(), warnings.catch_warnings():
+        with warnings.catch_warnings():
             warnings.showwarning = functools.partial(_show_warning, warnings.showwarning)
             return args.run(args)
     except (ValueError, OSError) as err:

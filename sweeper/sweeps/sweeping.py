@@ -28,7 +28,6 @@ import kernels
 from kernels.layout import LANES
 
 from ..model.thesis_vehicle import THESIS_DT_S
-from ..run.interrupts import raise_if_requested
 from ..run.parallel import BACKENDS, WorkersLost, dask_workers, local_workers, map_unordered, warm_kernel
 from ..run.progress import SweepProgress, progress_enabled
 from ..run.simulation import DEFAULT_OVERTURN_ROLL_DEG
@@ -325,7 +324,6 @@ def compute_chunks(compute, tasks, workers, on_result, bar, saved, what):
             on_result(result)
             in_flight.pop(result.first, None)
             bar.advance(result.stop - result.first)
-            raise_if_requested()
     except ChunkFailed as err:
         raise ChunkFailed(f"{err}; {saved}") from err
     except WorkersLost as err:
