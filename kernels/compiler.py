@@ -19,8 +19,7 @@ from numba.core.compiler import CompilerBase, DefaultPassBuilder
 from numba.core.compiler_machinery import FunctionPass, register_pass
 from numba.core.untyped_passes import InlineInlinables
 
-_FOLDABLE = {operator.add: operator.add, operator.sub: operator.sub, operator.mul: operator.mul,
-             operator.floordiv: operator.floordiv}
+_FOLDABLE = (operator.add, operator.sub, operator.mul, operator.floordiv)
 
 
 def _is_int(value):
@@ -81,7 +80,7 @@ def _folded(value, constants):
     if value.op == "binop" and value.fn in _FOLDABLE:
         lhs, rhs = constants.get(value.lhs.name), constants.get(value.rhs.name)
         if _is_int(lhs) and _is_int(rhs) and not (value.fn is operator.floordiv and rhs == 0):
-            return _FOLDABLE[value.fn](lhs, rhs)
+            return value.fn(lhs, rhs)
     return None
 
 

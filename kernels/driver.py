@@ -326,6 +326,7 @@ def _collector_relaxed():
     finally:
         gc.set_threshold(*before)
 
+
 _COMPILED = {}
 """(model, integrator, argument types) -> run_chunk's compiled entry point."""
 

@@ -4,7 +4,7 @@
 both values computed: one LLVM ``select`` instruction. A conditional expression is three
 basic blocks in Numba's IR, and an inlined function's IR is copied block by block with
 its whole variable scope each time (``numba.core.inline_closurecall.InlineWorker``), so
-the lane loops' few hundred conditionals made most of the compile time; LLVM turns
+the lane loops' 150-odd conditionals made most of the compile time; LLVM turns
 those blocks into the same ``select`` anyway.
 """
 
