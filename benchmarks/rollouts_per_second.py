@@ -142,10 +142,12 @@ def terrain_cost(repeats):
 
 
 def terrain_cost_in_fresh_process(repeats):
-    """``terrain_cost`` in a new Python process. Run in this one after the measurements
-    before it, the heightfield took 25-35 % longer than in a fresh process (2.78-2.98 x
-    flat against 2.08-2.30 x, same build, same hour, 2026-12-16; cause not found), and a
-    sweep's workers are fresh processes."""
+    """``terrain_cost`` in a new Python process, which loads the kernels from the cache
+    as a sweep's workers do. A process that has compiled them runs the separately
+    compiled copies of the functions ``run_chunk`` calls (``run_chunk``'s own copies are
+    weak symbols, resolved to those already loaded), which are not always the same
+    machine code: the heightfield took 25-35 % longer that way until its cell lookup
+    vectorized in both (README, "Speed")."""
     code = (f"import json, sys; sys.path.insert(0, {str(REPO / 'benchmarks')!r}); "
             f"import rollouts_per_second as b; print(json.dumps(b.terrain_cost({int(repeats)})))")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)

@@ -12,6 +12,7 @@ presses on both the plane and the plank's side.
 
 import math
 
+import numpy as np
 from numba import njit
 
 from ...flags import FAST
@@ -128,8 +129,12 @@ def grid_cell(x, y, n_x, n_y, x0, y0, inv_spacing):
     u = select(u < n_x - 1.0, u, n_x - 1.0)
     v = select(v > 0.0, v, 0.0)
     v = select(v < n_y - 1.0, v, n_y - 1.0)
-    i = float(int(u))  # u, v >= 0 here: truncation is the floor, and vectorizes
-    j = float(int(v))
+    # the floor as a float (the same value as float(int(u)) for these u, v >= 0): a
+    # float -> int conversion kept the lane loop scalar in the separately compiled
+    # heightfield_block that a process which compiles the kernels runs (508 against
+    # 380 ns per rk4 step of the benchmark's heightfield batch); a rounding vectorizes
+    i = np.floor(u)
+    j = np.floor(v)
     i = select(i < n_x - 2.0, i, n_x - 2.0)
     j = select(j < n_y - 2.0, j, n_y - 2.0)
     return j * n_x + i, u - i, v - j, inside_u, inside_v
