@@ -86,14 +86,18 @@ def hull_forces(W, l, plank, gx, gy, gz, vx, vy, vz):
         else:
             distance, nx, ny, nz = plank_distance(W, l, plank, gx + rx, gy + ry, gz + rz)
             depth = -distance
-        fx, fy, fz = corner_force(depth, nx, ny, nz, cvx, cvy, cvz, stiffness, damping, mu, v_sat)
-        touching = on & (depth > 0.0)
-        fsx = select(touching, fsx + fx, fsx)
-        fsy = select(touching, fsy + fy, fsy)
-        fsz = select(touching, fsz + fz, fsz)
-        msx = select(touching, msx + (ry * fz - rz * fy), msx)
-        msy = select(touching, msy + (rz * fx - rx * fz), msy)
-        msz = select(touching, msz + (rx * fy - ry * fx), msz)
+        # a branch, not selections: this loop runs a lane at a time (LLVM does not
+        # vectorize it) and most corners touch nothing, so most skip the force's square
+        # root and division (with selections, df32749, the benchmark's planks took 233
+        # against 202 ns per rk4 step, flat ground 178)
+        if on & (depth > 0.0):
+            fx, fy, fz = corner_force(depth, nx, ny, nz, cvx, cvy, cvz, stiffness, damping, mu, v_sat)
+            fsx += fx
+            fsy += fy
+            fsz += fz
+            msx += ry * fz - rz * fy
+            msy += rz * fx - rx * fz
+            msz += rx * fy - ry * fx
     W[HULL.fx_lbf * LANES + l] += fsx
     W[HULL.fy_lbf * LANES + l] += fsy
     W[HULL.fz_lbf * LANES + l] += fsz
