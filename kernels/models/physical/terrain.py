@@ -209,15 +209,23 @@ def heightfield_cell_height(W, l):
 
 
 @njit(inline="always", **FAST)
+def heightfield_cell_slopes(W, l, inv_spacing):
+    """Height (in, up) of the heightfield at the point whose cell is in rows
+    HEIGHTFIELD_CELL and its slopes dh/dx, dh/dy (0 along an axis the point is beyond
+    the grid on), for the grid's 1 / spacing (1/in)."""
+    return bilinear(W[HEIGHTFIELD_CELL.fu * LANES + l], W[HEIGHTFIELD_CELL.fv * LANES + l],
+                    W[HEIGHTFIELD_CELL.h00 * LANES + l], W[HEIGHTFIELD_CELL.h10 * LANES + l],
+                    W[HEIGHTFIELD_CELL.h01 * LANES + l], W[HEIGHTFIELD_CELL.h11 * LANES + l],
+                    W[HEIGHTFIELD_CELL.inside_u * LANES + l] != 0.0,
+                    W[HEIGHTFIELD_CELL.inside_v * LANES + l] != 0.0, inv_spacing)
+
+
+@njit(inline="always", **FAST)
 def heightfield_cell_distance(W, l, pz, inv_spacing):
     """Distance (in) of the point whose cell is in rows HEIGHTFIELD_CELL, at height
     z = pz (in, global, z down), from the heightfield's tangent plane straight below it
     (negative below), and that plane's upward unit normal (global), for the grid's
     1 / spacing (1/in)."""
-    h, dh_dx, dh_dy = bilinear(W[HEIGHTFIELD_CELL.fu * LANES + l], W[HEIGHTFIELD_CELL.fv * LANES + l],
-                               W[HEIGHTFIELD_CELL.h00 * LANES + l], W[HEIGHTFIELD_CELL.h10 * LANES + l],
-                               W[HEIGHTFIELD_CELL.h01 * LANES + l], W[HEIGHTFIELD_CELL.h11 * LANES + l],
-                               W[HEIGHTFIELD_CELL.inside_u * LANES + l] != 0.0,
-                               W[HEIGHTFIELD_CELL.inside_v * LANES + l] != 0.0, inv_spacing)
+    h, dh_dx, dh_dy = heightfield_cell_slopes(W, l, inv_spacing)
     inv = 1.0 / math.sqrt(1.0 + dh_dx * dh_dx + dh_dy * dh_dy)
     return -(pz + h) * inv, -dh_dx * inv, -dh_dy * inv, -inv

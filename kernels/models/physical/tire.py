@@ -13,7 +13,7 @@ from ...layout import LANES
 from ...select import select
 from ..thesis.tire import friction_forces
 from .layout import DERIVED, SIDE, P
-from .terrain import heightfield_cell_distance, plank_distance, plank_exists
+from .terrain import heightfield_cell_slopes, plank_distance, plank_exists
 
 _TINY_SQ = 1e-24
 """|v|^2 below which a direction is taken as undefined (in^2/s^2 or in^2)."""
@@ -29,6 +29,40 @@ def side_shape(ux, uy, uz, dx, dy, dz, radius, half_width, torus, disc):
     s_sq = 1.0 - c * c
     s = math.sqrt(select(s_sq > 0.0, s_sq, 0.0))
     inv_s = select(s > 1e-12, 1.0 / s, 0.0)
+    ox, oy, oz, extent = shape_point(ux, uy, uz, dx, dy, dz, c, s, inv_s, radius, half_width, torus, disc)
+    return ox, oy, oz, extent, s_sq, inv_s
+
+
+@njit(inline="always", **FAST)
+def slope_shape(ux, uy, uz, dh_dx, dh_dy, radius, half_width, torus, disc):
+    """``side_shape`` for the "down" of a surface z = -h(x, y) with slopes dh/dx, dh/dy:
+    d = (dh/dx, dh/dy, 1) / m, m = sqrt(1 + |grad h|^2). Returns o, E, s^2, 1 / s as
+    ``side_shape`` does, and 1 / m.
+
+    m s = sqrt(m^2 - (u . (dh/dx, dh/dy, 1))^2), so 1 / m and 1 / s come from two square
+    roots and one division, 1 / (m (m s)), where ``side_shape`` after normalizing d takes
+    two of each."""
+    q = 1.0 + dh_dx * dh_dx + dh_dy * dh_dy
+    b = ux * dh_dx + uy * dh_dy + uz  # m (u . d)
+    a = q - b * b                     # (m s)^2
+    m = math.sqrt(q)
+    ms = math.sqrt(select(a > 0.0, a, 0.0))
+    lying = ms <= 1e-12 * m           # s <= 1e-12: no tread direction
+    w = 1.0 / (m * select(lying, 1.0, ms))
+    inv_m = select(lying, w, ms * w)
+    inv_s = select(lying, 0.0, q * w)
+    dx = dh_dx * inv_m
+    dy = dh_dy * inv_m
+    dz = inv_m
+    c = b * inv_m
+    s = ms * inv_m
+    ox, oy, oz, extent = shape_point(ux, uy, uz, dx, dy, dz, c, s, inv_s, radius, half_width, torus, disc)
+    return ox, oy, oz, extent, s * s, inv_s, inv_m
+
+
+@njit(inline="always", **FAST)
+def shape_point(ux, uy, uz, dx, dy, dz, c, s, inv_s, radius, half_width, torus, disc):
+    """o and E of ``side_shape`` from c = u . d, s = |u x d| and 1 / s."""
     ex = (dx - c * ux) * inv_s  # the wheel plane's down direction
     ey = (dy - c * uy) * inv_s
     ez = (dz - c * uz) * inv_s
@@ -47,7 +81,7 @@ def side_shape(ux, uy, uz, dx, dy, dz, radius, half_width, torus, disc):
     oy = select(disc, radius * ey + half_width * sigma * uy, oy)
     oz = select(disc, radius * ez + half_width * sigma * uz, oz)
     extent = select(disc, radius * s + half_width * abs(c), extent)
-    return ox, oy, oz, extent, s_sq, inv_s
+    return ox, oy, oz, extent
 
 
 @njit(inline="always", **FAST)
@@ -266,12 +300,23 @@ def surface_tire_contact(W, l, side_row, distance, nx, ny, nz, exists, vx, vy, v
     the hub (in*lbf), both global, and the normal force (lbf); zero unless ``exists``.
     ``listing_direction``: see ``contact_force``.
     """
+    ox, oy, oz, extent, s_sq, inv_s = side_shape(
+        W[(side_row + SIDE.axle_x) * LANES + l], W[(side_row + SIDE.axle_y) * LANES + l],
+        W[(side_row + SIDE.axle_z) * LANES + l], -nx, -ny, -nz, W[P.tire_radius_in * LANES + l],
+        W[DERIVED.tire_half_width_in * LANES + l], W[DERIVED.torus * LANES + l] != 0.0,
+        W[DERIVED.disc * LANES + l] != 0.0)
+    return shaped_contact(W, l, side_row, distance, nx, ny, nz, exists, vx, vy, vz, ox, oy, oz, extent,
+                          s_sq, inv_s, listing_direction)
+
+
+@njit(inline="always", **FAST)
+def shaped_contact(W, l, side_row, distance, nx, ny, nz, exists, vx, vy, vz, ox, oy, oz, extent, s_sq,
+                   inv_s, listing_direction):
+    """``surface_tire_contact`` for the tire's shape on the surface (``side_shape`` with
+    d = -n) already found."""
     ux = W[(side_row + SIDE.axle_x) * LANES + l]
     uy = W[(side_row + SIDE.axle_y) * LANES + l]
     uz = W[(side_row + SIDE.axle_z) * LANES + l]
-    ox, oy, oz, extent, s_sq, inv_s = side_shape(ux, uy, uz, -nx, -ny, -nz, W[P.tire_radius_in * LANES + l],
-                                    W[DERIVED.tire_half_width_in * LANES + l],
-                                    W[DERIVED.torus * LANES + l] != 0.0, W[DERIVED.disc * LANES + l] != 0.0)
     deflection = extent - distance
     deflection = select(exists, deflection, -1.0)
     rx = ox + deflection * nx
@@ -302,9 +347,15 @@ def plank_tire_contact(W, l, side_row, plank, hx, hy, hz, vx, vy, vz):
 def heightfield_tire_contact(W, l, side_row, hx, hy, hz, vx, vy, vz, inv_spacing, listing_direction):
     """Force of the batch's heightfield on one tire whose cell is in rows
     HEIGHTFIELD_CELL (``terrain.heightfield_cell``, ``heightfield_corners``), for the
-    grid's 1 / spacing (1/in):
-    ``surface_tire_contact`` with the heightfield's tangent plane below the hub; zero
-    unless the lane's ground is it (``listing_direction``: see ``contact_force``)."""
-    distance, nx, ny, nz = heightfield_cell_distance(W, l, hz, inv_spacing)
-    return surface_tire_contact(W, l, side_row, distance, nx, ny, nz,
-                                W[DERIVED.heightfield * LANES + l] != 0.0, vx, vy, vz, listing_direction)
+    grid's 1 / spacing (1/in): ``surface_tire_contact`` with the heightfield's tangent
+    plane below the hub (its normal and the tire's shape on it from ``slope_shape``);
+    zero unless the lane's ground is it (``listing_direction``: see ``contact_force``)."""
+    h, dh_dx, dh_dy = heightfield_cell_slopes(W, l, inv_spacing)
+    ox, oy, oz, extent, s_sq, inv_s, inv_m = slope_shape(
+        W[(side_row + SIDE.axle_x) * LANES + l], W[(side_row + SIDE.axle_y) * LANES + l],
+        W[(side_row + SIDE.axle_z) * LANES + l], dh_dx, dh_dy, W[P.tire_radius_in * LANES + l],
+        W[DERIVED.tire_half_width_in * LANES + l], W[DERIVED.torus * LANES + l] != 0.0,
+        W[DERIVED.disc * LANES + l] != 0.0)
+    return shaped_contact(W, l, side_row, -(hz + h) * inv_m, -dh_dx * inv_m, -dh_dy * inv_m, -inv_m,
+                          W[DERIVED.heightfield * LANES + l] != 0.0, vx, vy, vz, ox, oy, oz, extent, s_sq,
+                          inv_s, listing_direction)
