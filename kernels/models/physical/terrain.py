@@ -188,10 +188,11 @@ def heightfield_cell(W, l, x, y, n_x, n_y, x0, y0, inv_spacing):
 def heightfield_corners(W):
     """The heights at the corners of every lane's cell (rows HEIGHTFIELD_CELL), read from
     the grid: the one lane loop with indexed loads, kept apart so it alone runs scalar."""
-    first = GRID_START + len(HEIGHTFIELD)
-    n_x = int(W[GRID_START + HEIGHTFIELD.n_x])
+    first = np.uint64(GRID_START + len(HEIGHTFIELD))
+    n_x = np.uint64(W[GRID_START + HEIGHTFIELD.n_x])
     for l in range(LANES):
-        node = first + int(W[HEIGHTFIELD_CELL.node * LANES + l])
+        # unsigned: an index Numba need not wrap (a node is never negative)
+        node = first + np.uint64(W[HEIGHTFIELD_CELL.node * LANES + l])
         W[HEIGHTFIELD_CELL.h00 * LANES + l] = W[node]
         W[HEIGHTFIELD_CELL.h10 * LANES + l] = W[node + 1]
         W[HEIGHTFIELD_CELL.h01 * LANES + l] = W[node + n_x]
