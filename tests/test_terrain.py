@@ -227,9 +227,10 @@ def _plane_heightfield(grade_deg, cross_deg):
 def test_a_tires_shape_on_a_slope_is_its_shape_along_the_slopes_normal(shape):
     """``slope_shape`` (the heightfield's: two square roots and one division) gives
     ``side_shape``'s o, E, s^2 and 1/s for d = (dh/dx, dh/dy, 1) / m, and 1 / m, for
-    random axles and slopes up to 56 deg. The two round differently in about ten
-    operations each; where |u . d| <= 0.999 the difference is amplified by at most
-    1 / s^2 = 500: 500 x 4 ulp = 4.4e-13, so 5e-13 of each value's scale (at least 1).
+    random axles and slopes up to 1.5 along each axis (65 deg at most). The two round
+    differently in about ten operations each; where |u . d| <= 0.999 the difference is
+    amplified by at most 1 / s^2 = 500: 500 x 4 ulp = 4.4e-13, so 5e-13 of each value's
+    scale (at least 1); observed 6e-14.
     A tire lying on its side along d gets no tread direction (1/s = 0) either way."""
     torus, disc = shape == "torus", shape == "disc"
     rng = np.random.default_rng(7)
