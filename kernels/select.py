@@ -6,6 +6,10 @@ basic blocks in Numba's IR, and an inlined function's IR is copied block by bloc
 its whole variable scope each time (``numba.core.inline_closurecall.InlineWorker``), so
 the lane loops' 150-odd conditionals made most of the compile time; LLVM turns
 those blocks into the same ``select`` anyway.
+
+Both values are computed, so where LLVM does not vectorize a loop (the hull's loop over
+its corners runs a lane at a time) and one value is expensive and seldom wanted, a
+branch that skips it is faster: there ``hull.hull_forces`` keeps a branch.
 """
 
 from numba import types
