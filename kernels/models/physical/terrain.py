@@ -202,10 +202,7 @@ def heightfield_corners(W):
 @njit(inline="always", **FAST)
 def heightfield_cell_height(W, l):
     """Height (in, up) of the heightfield at the point whose cell is in rows HEIGHTFIELD_CELL."""
-    h, _, _ = bilinear(W[HEIGHTFIELD_CELL.fu * LANES + l], W[HEIGHTFIELD_CELL.fv * LANES + l],
-                       W[HEIGHTFIELD_CELL.h00 * LANES + l], W[HEIGHTFIELD_CELL.h10 * LANES + l],
-                       W[HEIGHTFIELD_CELL.h01 * LANES + l], W[HEIGHTFIELD_CELL.h11 * LANES + l],
-                       True, True, 1.0)
+    h, _, _ = heightfield_cell_slopes(W, l, 1.0)  # the height does not depend on the spacing
     return h
 
 
