@@ -10,13 +10,20 @@ typing, every integer field of a global named tuple to its value and every ``+``
 ``*`` or ``//`` of two integer constants to its result, then drops the definitions
 nothing reads any more. Only Python ints are folded, so the arithmetic is exact and
 the machine code the same.
+
+``remembered_operator_typing``, around the driver's compile, types each operator on
+scalars and each integer index into an array once per argument types instead of at
+each of its thousands of uses (the same signatures, a shorter cold start).
 """
 
 import operator
+import threading
+from contextlib import contextmanager
 
-from numba.core import ir
+from numba.core import ir, typeinfer, types, utils
 from numba.core.compiler import CompilerBase, DefaultPassBuilder
 from numba.core.compiler_machinery import FunctionPass, register_pass
+from numba.core.typing.context import BaseContext
 from numba.core.untyped_passes import InlineInlinables
 
 _FOLDABLE = (operator.add, operator.sub, operator.mul, operator.floordiv)
@@ -120,3 +127,105 @@ class KernelCompiler(CompilerBase):
         pipeline.add_pass_after(FoldIntegerConstants, InlineInlinables)
         pipeline.finalize()
         return [pipeline]
+
+
+_SCALAR = (types.Number, types.Boolean)
+_OPERATORS = frozenset(utils.OPERATORS_TO_BUILTINS)
+
+
+def _call_key(inferer, fnty, pos_args, kw_args):
+    """``TypeInferer.resolve_call``'s memo key and the context it types with: an
+    operator on scalars or an integer index into an array (None: not remembered)."""
+    if kw_args:
+        return None
+    if isinstance(fnty, types.Function):
+        if fnty.typing_key in _OPERATORS and all(isinstance(a, _SCALAR) for a in pos_args):
+            return (inferer.context, fnty, *pos_args), inferer.context
+        return None
+    if (fnty is operator.getitem and len(pos_args) == 2 and isinstance(pos_args[0], types.Array)
+            and isinstance(pos_args[1], types.Integer)):
+        return (inferer.context, fnty, *pos_args), inferer.context
+    return None
+
+
+def _setitem_key(context, target, index, value):
+    """``BaseContext.resolve_setitem``'s memo key and context: a scalar stored at an
+    integer index of an array (None: not remembered)."""
+    if isinstance(target, types.Array) and isinstance(index, types.Integer) and isinstance(value, _SCALAR):
+        return (context, operator.setitem, target, index, value), context
+    return None
+
+
+_REMEMBERED = ((typeinfer.TypeInferer, "resolve_call", _call_key),
+               (BaseContext, "resolve_setitem", _setitem_key))
+"""The typing methods remembered, with the key each call is remembered under."""
+
+_memo_lock = threading.Lock()
+_memo_depth = 0
+_memo = {}
+_numbas_own = []
+"""(class, name, Numba's method) while remembered typing lasts."""
+
+
+def _function_type(context, fnty):
+    """The ``types.Function`` whose templates type a call of fnty (an operator's type, or
+    the operator itself)."""
+    return fnty if isinstance(fnty, types.Function) else context.resolve_value_type(fnty)
+
+
+def _remembering(method, key_of):
+    """``method``, answering a call whose key it has seen from the memo.
+
+    Typing a call also records, in the operator's function type, which implementation
+    its signature lowers to (``_impl_keys``); a remembered answer records it again, so
+    that lowering finds what it would have found after typing the call anew."""
+    def remembered(*args):
+        keyed = key_of(*args)
+        if keyed is None:
+            return method(*args)
+        key, context = keyed
+        known = _memo.get(key)
+        if known is not None:
+            signature, function_type, implementation = known
+            function_type._impl_keys[signature.args] = implementation
+            return signature
+        signature = method(*args)
+        if signature is not None:
+            function_type = _function_type(context, key[1])
+            implementation = function_type._impl_keys.get(signature.args, _UNRECORDED)
+            if implementation is not _UNRECORDED:
+                _memo[key] = signature, function_type, implementation
+        return signature
+    return remembered
+
+
+_UNRECORDED = object()
+
+
+@contextmanager
+def remembered_operator_typing():
+    """While it lasts, Numba types each operator on scalars (``a * b``, ``a < b``) and
+    each integer index into an array, read or written, once per argument types, not
+    again at each of the thousands of places a kernel uses them: a signature of these
+    depends on the argument types alone. The `thesis` variant's compile makes about
+    4,600 such calls of about 300 distinct kinds; typing each anew took about 1.5 s of
+    an 11 s cold start. Nested or concurrent uses share one memo, dropped when the last
+    ends, so an overload registered after it is seen by the next compile."""
+    global _memo_depth
+    with _memo_lock:
+        if _memo_depth == 0:
+            for owner, name, key_of in _REMEMBERED:
+                method = getattr(owner, name)
+                _numbas_own.append((owner, name, method))
+                setattr(owner, name, _remembering(method, key_of))
+        _memo_depth += 1
+    try:
+        yield
+    finally:
+        with _memo_lock:
+            _memo_depth -= 1
+            if _memo_depth == 0:
+                for owner, name, method in _numbas_own:
+                    setattr(owner, name, method)
+                _numbas_own.clear()
+                _memo.clear()

@@ -22,6 +22,7 @@ import numba
 import numpy as np
 from numba import njit, types
 
+from .compiler import remembered_operator_typing
 from .dispatch import derivative, init_variant_lane, project, variant_sizes
 from .events import event_stops, finish_summary, record_events, reset_summary
 from .flags import EXACT, FAST
@@ -225,8 +226,9 @@ def run_chunk(model, integrator, first, stop, stride, params, plan_times_s, plan
               plan_right, plan_rows, peak, exit_mode, dt_s, overturn_roll_deg, record_every,
               out, traj, traj_rows, terrain_grid):
     """``_run_chunk`` (inlined here) compiled for the literal (model, integrator) pair,
-    releasing the GIL so chunks run in parallel threads. A call with plain ints is
-    typed once, then Numba asks for the literals (``numba.literally``)."""
+    releasing the GIL so chunks run in parallel threads. ``run_batch`` compiles it for
+    the literals; a call with plain ints is typed once, then Numba asks for them
+    (``numba.literally``)."""
     numba.literally(model)
     numba.literally(integrator)
     _run_chunk(model, integrator, first, stop, stride, params, plan_times_s, plan_left,
@@ -283,12 +285,13 @@ def run_batch(model, integrator, params, plan_times_s, plan_left, plan_right, pl
     arrays = (params, plan_times_s, plan_left, plan_right, plan_rows, peak, exit_mode)
     tail = (dt_s, overturn_roll_deg, record_every, out, traj, traj_rows, terrain_grid)
     runner = _compiled_chunk(model, integrator, arrays + tail)
-    first = 0
-    if runner is None:  # first call of this pair and these types: compile (or load) it
-        with _collector_relaxed():
-            run_chunk(model, integrator, 0, n, n_chunks, *arrays, *tail)
+    if runner is None:  # first call of this pair and these types: compile (or load) it,
+        # for the literals at once (a call with plain ints would type it all once before
+        # Numba asked for them)
+        with _collector_relaxed(), remembered_operator_typing():
+            run_chunk.compile(_signature(model, integrator, arrays + tail))
         runner = _compiled_chunk(model, integrator, arrays + tail) or run_chunk
-        first = 1
+    first = 0
 
     def chunk(c):
         runner(model, integrator, c, n, n_chunks, *arrays, *tail)
@@ -331,6 +334,12 @@ _COMPILED = {}
 """(model, integrator, argument types) -> run_chunk's compiled entry point."""
 
 
+def _signature(model, integrator, arguments):
+    """run_chunk's argument types for this pair (as literals) and these arguments."""
+    return (types.literal(model), types.literal(integrator), types.int64, types.int64, types.int64,
+            *(numba.typeof(a) for a in arguments))
+
+
 def _compiled_chunk(model, integrator, arguments):
     """run_chunk's compiled entry point for this pair and these argument types, or None.
 
@@ -341,8 +350,7 @@ def _compiled_chunk(model, integrator, arguments):
     kinds = tuple(numba.typeof(a) for a in arguments)
     key = (model, integrator, kinds)
     if key not in _COMPILED:
-        wanted = (types.literal(model), types.literal(integrator), types.int64, types.int64,
-                  types.int64, *kinds)
+        wanted = _signature(model, integrator, arguments)
         for signature, compiled in run_chunk.overloads.items():
             if tuple(signature) == wanted:
                 _COMPILED[key] = compiled.entry_point

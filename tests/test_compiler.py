@@ -1,19 +1,27 @@
-"""kernels.compiler: the kernels' pipeline folds layout arithmetic, and nothing else.
+"""kernels.compiler: the kernels' pipeline folds layout arithmetic, and nothing else;
+remembered operator typing types as Numba does.
 
 A kernel compiled with ``KernelCompiler`` must compute what Numba's own pipeline
 computes; the fields of a global named tuple, and integer arithmetic on constants, must
 reach typing as constants (that is the compile time it saves); anything that is not a
-Python int known at compile time must be left alone.
+Python int known at compile time must be left alone. While ``remembered_operator_typing``
+lasts, a function must get the types it gets without it, and after it Numba's own
+typing must be back.
 """
 
+import operator
 import re
 from collections import namedtuple
 
 import numpy as np
 import pytest
-from numba import njit
+from numba import njit, types
+from numba.core import typeinfer
+from numba.core.registry import cpu_target
+from numba.core.typing.context import BaseContext
 
-from kernels.compiler import KernelCompiler
+from kernels import compiler
+from kernels.compiler import KernelCompiler, remembered_operator_typing
 from kernels.flags import FAST
 from kernels.layout import CONTROL, LANES, SUMMARY
 
@@ -86,3 +94,60 @@ def test_a_row_assigned_on_two_paths_stays_a_variable():
 
 def test_the_kernels_flags_use_the_kernels_pipeline():
     assert FAST["pipeline_class"] is KernelCompiler
+
+
+def _mixed_operators(W, k, flag):
+    # one operator on several argument types, so a memo keyed on less than the types
+    # would hand one of them another's signature
+    i = k * 3
+    x = W[i] * 2.5
+    y = x * k
+    z = (k // 2) * (k - 1)
+    b = (x < y) & flag
+    W[i + 1] = z
+    W[i + 2] = b
+    W[np.int32(i) + np.int32(3)] = np.float32(x) * np.float32(2.0)
+    return x + y + z + (1.0 if b else 0.0), -x, abs(k), i * flag
+
+
+def test_remembered_typing_types_a_function_as_numba_does():
+    W = np.linspace(1.0, 2.0, 64)
+    numba_own = njit(_mixed_operators)
+    expected = numba_own(W.copy(), 5, True)
+    with remembered_operator_typing():
+        njit(_layout_reads)(np.zeros(4096), 1)  # some signatures remembered first
+        remembered = njit(_mixed_operators)
+        got = remembered(W.copy(), 5, True)
+        assert len(compiler._memo) > 10  # the memo was used, so the comparison means something
+    assert _typed_ir(remembered) == _typed_ir(numba_own)
+    assert got == expected
+
+
+def test_numbas_typing_is_back_when_the_last_remembered_typing_ends():
+    resolve_call, resolve_setitem = typeinfer.TypeInferer.resolve_call, BaseContext.resolve_setitem
+    with remembered_operator_typing():
+        with remembered_operator_typing():
+            njit(_mixed_operators)(np.zeros(64), 5, True)
+        assert typeinfer.TypeInferer.resolve_call is not resolve_call  # the outer one still lasts
+        assert compiler._memo
+    assert typeinfer.TypeInferer.resolve_call is resolve_call
+    assert BaseContext.resolve_setitem is resolve_setitem
+    assert not compiler._memo
+    with pytest.raises(ZeroDivisionError), remembered_operator_typing():
+        njit(_non_integers)(np.zeros(64), 0)  # STRIDE // 0 raises
+    assert typeinfer.TypeInferer.resolve_call is resolve_call
+
+
+def test_a_remembered_answer_records_the_implementation_typing_records():
+    # lowering finds a call's implementation where typing it last recorded it; an answer
+    # from the memo must record it again (another call may have recorded another since)
+    context = cpu_target.typing_context
+    context.refresh()
+    array = types.float64[::1]
+    setitem = context.resolve_value_type(operator.setitem)
+    with remembered_operator_typing():
+        signature = context.resolve_setitem(array, types.int64, types.float64)
+        implementation = setitem._impl_keys[signature.args]
+        setitem._impl_keys[signature.args] = "another call's"
+        assert context.resolve_setitem(array, types.int64, types.float64) is signature  # remembered
+        assert setitem._impl_keys[signature.args] == implementation
