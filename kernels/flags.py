@@ -12,6 +12,10 @@ the listing's, and they gained nothing when measured. Under ``nnan``/``ninf`` an
 ``EXACT``: code that must see NaN and infinity as they are (a lane's initialization
 and its summary), never inlined into FAST code at the Numba level.
 
+Neither builds a C-callable wrapper (``no_cfunc_wrapper``): the kernels are called from
+Python or from each other, never through a C function pointer, so building one is
+compile time spent for nothing.
+
 Both compile with ``kernels.compiler.KernelCompiler``: Numba's pipeline, with the
 layout's row arithmetic folded to constants before typing (a shorter cold start, the
 same machine code).
@@ -19,5 +23,6 @@ same machine code).
 
 from .compiler import KernelCompiler
 
-FAST = {"error_model": "numpy", "fastmath": {"contract", "nnan", "ninf"}, "pipeline_class": KernelCompiler}
-EXACT = {"error_model": "numpy", "fastmath": {"contract"}, "pipeline_class": KernelCompiler}
+_COMMON = {"error_model": "numpy", "no_cfunc_wrapper": True, "pipeline_class": KernelCompiler}
+FAST = {**_COMMON, "fastmath": {"contract", "nnan", "ninf"}}
+EXACT = {**_COMMON, "fastmath": {"contract"}}

@@ -15,7 +15,7 @@ import numpy as np
 from numba import njit, types
 from numba.extending import overload
 
-from .dispatch import derivative, position_rates, variant_sizes
+from .dispatch import GLUE, derivative, position_rates, variant_sizes
 from .flags import FAST
 from .layout import CONTROL, LANES, RATE, STAGE_START, STAGE_SUM, STATE
 from .select import select
@@ -175,7 +175,7 @@ def integrator_step(W, W_bits, dt_s, model, integrator, refused, segment, vehicl
     """One step of the integrator whose code is ``integrator`` (a literal)."""
 
 
-@overload(integrator_step, inline="always")
+@overload(integrator_step, inline="always", jit_options=GLUE)
 def _integrator_step(W, W_bits, dt_s, model, integrator, refused, segment, vehicles, plan_times_s,
                      plan_left, plan_right, plan_rows, peak):
     if not isinstance(integrator, types.IntegerLiteral):
