@@ -291,20 +291,19 @@ def run_batch(model, integrator, params, plan_times_s, plan_left, plan_right, pl
         with _collector_relaxed(), remembered_operator_typing():
             run_chunk.compile(_signature(model, integrator, arrays + tail))
         runner = _compiled_chunk(model, integrator, arrays + tail) or run_chunk
-    first = 0
 
     def chunk(c):
         runner(model, integrator, c, n, n_chunks, *arrays, *tail)
 
-    workers = max(1, min(int(n_threads), n_chunks - first))
+    workers = max(1, min(int(n_threads), n_chunks))
     if workers == 1:
-        for c in range(first, n_chunks):
+        for c in range(n_chunks):
             chunk(c)
         return
     # a thread pool rather than Numba's parallel=True: the same work, without compiling
     # a parfor (about 3 s of every cold start)
     with ThreadPoolExecutor(workers) as pool:
-        for done in [pool.submit(chunk, c) for c in range(first, n_chunks)]:
+        for done in [pool.submit(chunk, c) for c in range(n_chunks)]:
             done.result()
 
 
