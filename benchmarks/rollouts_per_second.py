@@ -5,7 +5,8 @@ the thesis vehicle, peak throttle spread over 0.8-1.0. Measured, in one run:
 
 * the Numba batch kernel at batch sizes 1 .. 8192 on 1 and 2 threads;
 * the plain NumPy reference stepper (kernels/reference.py) on the same work;
-* cold compile time (a fresh process, an empty cache) and time to a first result in a
+* cold compile time (a fresh process, an empty cache; the best of ``COLD_STARTS``, each
+  from its own empty cache, all of them reported) and time to a first result in a
   second process with the cache warm;
 * early exit: the same batch stopped at first lift-off against the full runs.
 
@@ -47,6 +48,10 @@ from sweeper.run.simulation import run_packed  # noqa: E402
 DT_S = 0.001
 PEAK_RANGE = (0.8, 1.0)
 MANEUVER = "jturn"
+COLD_STARTS = 3
+"""Cold starts measured, each from its own empty cache: this project's shared VM moves a
+single one by 10-20 % (9.8 and 11.0 s in two benchmark runs of the same build an hour
+apart), so the best is the figure to quote, as for the kernel's timings."""
 STEPS_PER_ROLLOUT = steps_for(plan_named(MANEUVER).duration_s, DT_S)
 
 _FIRST_RESULT_SCRIPT = """
@@ -160,10 +165,13 @@ def measure(quick):
     results = {"rows": []}
     load_before = os.getloadavg()
 
-    with tempfile.TemporaryDirectory() as cache:
-        cold_wall, _ = time_in_fresh_process(cache)
-        warm_wall, warm_in_process = time_in_fresh_process(cache)
-    results["cold_start_to_first_result_s"] = cold_wall
+    cold_walls = []
+    for _ in range(1 if quick else COLD_STARTS):
+        with tempfile.TemporaryDirectory() as cache:
+            cold_walls.append(time_in_fresh_process(cache)[0])
+            warm_wall, warm_in_process = time_in_fresh_process(cache)
+    results["cold_start_to_first_result_s"] = min(cold_walls)
+    results["cold_starts_to_first_result_s"] = cold_walls
     results["warm_start_to_first_result_s"] = warm_wall
     results["warm_import_and_first_result_in_process_s"] = warm_in_process
 
@@ -291,7 +299,8 @@ def print_table(results, out=sys.stdout):
           f"NumPy reference on 1 core; core for core {results['kernel_over_numpy_reference_per_core']:.0f} x",
           file=out)
     print(f"cold start to first result (empty cache, compile included): "
-          f"{results['cold_start_to_first_result_s']:.1f} s; warm cache, new process: "
+          f"{results['cold_start_to_first_result_s']:.1f} s (best of "
+          f"{', '.join(f'{t:.1f}' for t in results['cold_starts_to_first_result_s'])}); warm cache, new process: "
           f"{results['warm_start_to_first_result_s']:.2f} s", file=out)
     ee = results["early_exit"]
     print(f"early exit at lift-off, batch {ee['batch']}: {ee['steps_fraction']:.3f} of the steps, "
