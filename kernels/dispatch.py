@@ -11,8 +11,9 @@ intrinsics: a direct call of the variant's compiled kernel, or its sizes as cons
 where they stand. As inlined overloads, each was compiled once more as a function of
 its own that called the kernel (Numba compiles an overload's body to type it), its
 machine code generated with the kernel's linked in: about 1 s of the `thesis` cold
-start (measured 2026-12-16, 10.1-10.4 -> 8.6-9.2 s). ``project`` stays an inlined
-overload: a variant's project kernel is inlined into the step.
+start (2026-12-16, six alternating pairs in either order: 0.8-1.8 s shorter in five,
+1.1 s longer in one). ``project`` stays an inlined overload: a variant's project kernel
+is inlined into the step.
 """
 
 from numba import types
