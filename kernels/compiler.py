@@ -165,6 +165,8 @@ _memo_depth = 0
 _memo = {}
 _numbas_own = []
 """(class, name, Numba's method) while remembered typing lasts."""
+_UNRECORDED = object()
+"""A signature typing recorded no implementation for (not remembered)."""
 
 
 def _function_type(context, fnty):
@@ -197,9 +199,6 @@ def _remembering(method, key_of):
                 _memo[key] = signature, function_type, implementation
         return signature
     return remembered
-
-
-_UNRECORDED = object()
 
 
 @contextmanager
