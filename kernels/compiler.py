@@ -11,16 +11,18 @@ typing, every integer field of a global named tuple to its value and every ``+``
 nothing reads any more. Only Python ints are folded, so the arithmetic is exact and
 the machine code the same.
 
-``remembered_operator_typing``, around the driver's compile, types each operator on
+``remembered_compile_work``, around the driver's compile, types each operator on
 scalars and each integer index into an array once per argument types instead of at
-each of its thousands of uses (the same signatures, a shorter cold start).
+each of its thousands of uses, and turns an inlined callee into untyped IR once
+instead of at each place it is inlined (the same IR and signatures, a shorter cold
+start).
 """
 
 import operator
 import threading
 from contextlib import contextmanager
 
-from numba.core import ir, typeinfer, types, utils
+from numba.core import inline_closurecall, ir, typeinfer, types, utils
 from numba.core.compiler import CompilerBase, DefaultPassBuilder
 from numba.core.compiler_machinery import FunctionPass, register_pass
 from numba.core.typing.context import BaseContext
@@ -156,9 +158,6 @@ def _setitem_key(context, target, index, value):
     return None
 
 
-_REMEMBERED = ((typeinfer.TypeInferer, "resolve_call", _call_key),
-               (BaseContext, "resolve_setitem", _setitem_key))
-"""The typing methods remembered, with the key each call is remembered under."""
 
 _memo_lock = threading.Lock()
 _memo_depth = 0
@@ -201,22 +200,50 @@ def _remembering(method, key_of):
     return remembered
 
 
+def _inlining_remembered(method):
+    """``InlineWorker.inline_function`` taking a kernel's inlined callee's untyped IR
+    from the memo: Numba runs the callee's bytecode through its untyped passes again at
+    every place it is inlined, and each place's copy (``inline_ir`` deep-copies the IR
+    before it changes anything) then starts from the same IR. Only for the kernels'
+    own pipeline with no declared locals, whose callees' untyped IR depends on the
+    function alone."""
+    def inline_function(self, caller_ir, block, i, function, arg_typs=None):
+        if not isinstance(self.pipeline, KernelCompiler) or self.locals:
+            return method(self, caller_ir, block, i, function, arg_typs)
+        key = ("untyped IR", function)
+        callee_ir = _memo.get(key)
+        if callee_ir is None:
+            callee_ir = _memo[key] = self.run_untyped_passes(function)
+        return self.inline_ir(caller_ir, block, i, callee_ir, function.__code__.co_freevars,
+                              arg_typs=arg_typs)
+    return inline_function
+
+
+_REMEMBERED = ((typeinfer.TypeInferer, "resolve_call", lambda method: _remembering(method, _call_key)),
+               (BaseContext, "resolve_setitem", lambda method: _remembering(method, _setitem_key)),
+               (inline_closurecall.InlineWorker, "inline_function", _inlining_remembered))
+"""The methods replaced while compile work is remembered, each with the function that
+makes its replacement from Numba's method."""
+
+
 @contextmanager
-def remembered_operator_typing():
+def remembered_compile_work():
     """While it lasts, Numba types each operator on scalars (``a * b``, ``a < b``) and
     each integer index into an array, read or written, once per argument types, not
-    again at each of the thousands of places a kernel uses them: a signature of these
-    depends on the argument types alone. The `thesis` variant's compile makes about
-    4,600 such calls of about 300 distinct kinds; typing each anew took about 1.5 s of
-    an 11 s cold start. Nested or concurrent uses share one memo, dropped when the last
-    ends, so an overload registered after it is seen by the next compile."""
+    again at each of the thousands of places a kernel uses them (a signature of these
+    depends on the argument types alone), and runs a callee a kernel inlines through
+    the untyped passes once, not at each place it is inlined. The `thesis` variant's
+    compile makes about 4,600 such typing calls of about 300 distinct kinds (typing
+    each anew took about 1.5 s of an 11 s cold start) and inlines about 50 callees of 25
+    functions (about 0.7 s). Nested or concurrent uses share one memo, dropped when
+    the last ends, so an overload registered after it is seen by the next compile."""
     global _memo_depth
     with _memo_lock:
         if _memo_depth == 0:
-            for owner, name, key_of in _REMEMBERED:
+            for owner, name, replacement in _REMEMBERED:
                 method = getattr(owner, name)
                 _numbas_own.append((owner, name, method))
-                setattr(owner, name, _remembering(method, key_of))
+                setattr(owner, name, replacement(method))
         _memo_depth += 1
     try:
         yield

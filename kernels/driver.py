@@ -22,7 +22,7 @@ import numba
 import numpy as np
 from numba import njit, types
 
-from .compiler import remembered_operator_typing
+from .compiler import remembered_compile_work
 from .dispatch import derivative, init_variant_lane, project, variant_sizes
 from .events import event_stops, finish_summary, record_events, reset_summary
 from .flags import EXACT, FAST
@@ -288,7 +288,7 @@ def run_batch(model, integrator, params, plan_times_s, plan_left, plan_right, pl
     if runner is None:  # first call of this pair and these types: compile (or load) it,
         # for the literals at once (a call with plain ints would type it all once before
         # Numba asked for them)
-        with _collector_relaxed(), remembered_operator_typing():
+        with _collector_relaxed(), remembered_compile_work():
             run_chunk.compile(_signature(model, integrator, arrays + tail))
         runner = _compiled_chunk(model, integrator, arrays + tail) or run_chunk
 

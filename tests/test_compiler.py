@@ -1,12 +1,12 @@
 """kernels.compiler: the kernels' pipeline folds layout arithmetic, and nothing else;
-remembered operator typing types as Numba does.
+remembered compile work types and inlines as Numba does.
 
 A kernel compiled with ``KernelCompiler`` must compute what Numba's own pipeline
 computes; the fields of a global named tuple, and integer arithmetic on constants, must
 reach typing as constants (that is the compile time it saves); anything that is not a
-Python int known at compile time must be left alone. While ``remembered_operator_typing``
-lasts, a function must get the types it gets without it, and after it Numba's own
-typing must be back.
+Python int known at compile time must be left alone. While ``remembered_compile_work``
+lasts, a function must get the types and the inlined code it gets without it, and
+after it Numba's own methods must be back.
 """
 
 import operator
@@ -17,11 +17,12 @@ import numpy as np
 import pytest
 from numba import njit, types
 from numba.core import typeinfer
+from numba.core.inline_closurecall import InlineWorker
 from numba.core.registry import cpu_target
 from numba.core.typing.context import BaseContext
 
 from kernels import compiler
-from kernels.compiler import KernelCompiler, remembered_operator_typing
+from kernels.compiler import KernelCompiler, remembered_compile_work
 from kernels.flags import FAST
 from kernels.layout import CONTROL, LANES, SUMMARY
 
@@ -114,7 +115,7 @@ def test_remembered_typing_types_a_function_as_numba_does():
     W = np.linspace(1.0, 2.0, 64)
     numba_own = njit(_mixed_operators)
     expected = numba_own(W.copy(), 5, True)
-    with remembered_operator_typing():
+    with remembered_compile_work():
         njit(_layout_reads)(np.zeros(4096), 1)  # some signatures remembered first
         remembered = njit(_mixed_operators)
         got = remembered(W.copy(), 5, True)
@@ -125,15 +126,17 @@ def test_remembered_typing_types_a_function_as_numba_does():
 
 def test_numbas_typing_is_back_when_the_last_remembered_typing_ends():
     resolve_call, resolve_setitem = typeinfer.TypeInferer.resolve_call, BaseContext.resolve_setitem
-    with remembered_operator_typing():
-        with remembered_operator_typing():
+    inline_function = InlineWorker.inline_function
+    with remembered_compile_work():
+        with remembered_compile_work():
             njit(_mixed_operators)(np.zeros(64), 5, True)
         assert typeinfer.TypeInferer.resolve_call is not resolve_call  # the outer one still lasts
         assert compiler._memo
     assert typeinfer.TypeInferer.resolve_call is resolve_call
     assert BaseContext.resolve_setitem is resolve_setitem
+    assert InlineWorker.inline_function is inline_function
     assert not compiler._memo
-    with pytest.raises(ZeroDivisionError), remembered_operator_typing():
+    with pytest.raises(ZeroDivisionError), remembered_compile_work():
         njit(_non_integers)(np.zeros(64), 0)  # STRIDE // 0 raises
     assert typeinfer.TypeInferer.resolve_call is resolve_call
 
@@ -145,9 +148,40 @@ def test_a_remembered_answer_records_the_implementation_typing_records():
     context.refresh()
     array = types.float64[::1]
     setitem = context.resolve_value_type(operator.setitem)
-    with remembered_operator_typing():
+    with remembered_compile_work():
         signature = context.resolve_setitem(array, types.int64, types.float64)
         implementation = setitem._impl_keys[signature.args]
         setitem._impl_keys[signature.args] = "another call's"
         assert context.resolve_setitem(array, types.int64, types.float64) is signature  # remembered
         assert setitem._impl_keys[signature.args] == implementation
+
+
+@njit(inline="always", **FAST)
+def _weighted(W, l, k):
+    total = 0.0
+    for j in range(3):
+        total += W[(k + j) * LANES + l] * (j + 1)
+    return total
+
+
+@njit(inline="always", **FAST)
+def _spread(W, l, k):
+    return W[(k + 2) * LANES + l] - W[k * LANES + l]
+
+
+def _inlines_two_callees_twice(W, l):
+    # two callees, each inlined at two places: one callee's remembered IR standing in
+    # for the other's, or one place's changes reaching the next, changes the result
+    return _weighted(W, l, 1) - 2.0 * _weighted(W, l, 5) + _spread(W, l, 2) * _spread(W, l, 7)
+
+
+def test_a_callee_inlined_from_remembered_ir_computes_what_numbas_inlining_computes():
+    W = np.random.default_rng(5).normal(size=16 * LANES)
+    numba_own = njit(**FAST)(_inlines_two_callees_twice)
+    expected = [numba_own(W, lane) for lane in range(LANES)]
+    with remembered_compile_work():
+        remembered = njit(**FAST)(_inlines_two_callees_twice)
+        got = [remembered(W, lane) for lane in range(LANES)]
+        assert ("untyped IR", _weighted.py_func) in compiler._memo  # inlined from the memo
+        assert ("untyped IR", _spread.py_func) in compiler._memo
+    assert got == expected
