@@ -158,12 +158,11 @@ def _setitem_key(context, target, index, value):
     return None
 
 
-
 _memo_lock = threading.Lock()
 _memo_depth = 0
 _memo = {}
 _numbas_own = []
-"""(class, name, Numba's method) while remembered typing lasts."""
+"""(class, name, Numba's method) while remembered compile work lasts."""
 _UNRECORDED = object()
 """A signature typing recorded no implementation for (not remembered)."""
 
