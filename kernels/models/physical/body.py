@@ -19,6 +19,7 @@ from numba import njit
 
 from ...flags import FAST
 from ...layout import CONTROL, LANES, OUTPUT
+from ...select import select
 from ...throttle import throttle_at
 from ...trig import sin_cos
 from ..thesis.motor import motor_torque
@@ -299,33 +300,31 @@ def heightfield_on_tire(W, l, tire, inv_spacing, only, listing_direction):
 
 
 @_kernel(inline="always", **FAST)
+def written_or_added(W, at, value, only):
+    """W[at] = value with ``only``, W[at] += value without."""
+    W[at] = select(only, value, W[at] + value)
+
+
+@_kernel(inline="always", **FAST)
 def surface_force_on_tire(W, l, tire, row, gx_, gy_, gz_, fx, fy, fz, mx, my, mz, f_nor, in_contact, only):
     """Add a surface's force (lbf) and moment about the hub (in*lbf) on one tire, whose
     hub is at (gx_, gy_, gz_) from G (in), to the tire's rows, or write them (``only``)."""
     out = TIRE_ROWS + TIRE_STRIDE * tire
     torque = (W[(row + SIDE.axle_x) * LANES + l] * mx + W[(row + SIDE.axle_y) * LANES + l] * my
               + W[(row + SIDE.axle_z) * LANES + l] * mz)
-    if only:
-        W[(out + TIRE_OUTPUT.fx_lbf) * LANES + l] = fx
-        W[(out + TIRE_OUTPUT.fy_lbf) * LANES + l] = fy
-        W[(out + TIRE_OUTPUT.fz_lbf) * LANES + l] = fz
-        W[(out + TIRE_OUTPUT.mx_g_in_lbf) * LANES + l] = (gy_ * fz - gz_ * fy) + mx
-        W[(out + TIRE_OUTPUT.my_g_in_lbf) * LANES + l] = (gz_ * fx - gx_ * fz) + my
-        W[(out + TIRE_OUTPUT.mz_g_in_lbf) * LANES + l] = (gx_ * fy - gy_ * fx) + mz
-        W[(out + TIRE_OUTPUT.axle_torque_in_lbf) * LANES + l] = torque
-        W[(OUTPUT.normal_force_LF_lbf + tire) * LANES + l] = f_nor
-        W[(OUTPUT.contact_LF + tire) * LANES + l] = 1.0 if in_contact else 0.0
-    else:
-        W[(out + TIRE_OUTPUT.fx_lbf) * LANES + l] += fx
-        W[(out + TIRE_OUTPUT.fy_lbf) * LANES + l] += fy
-        W[(out + TIRE_OUTPUT.fz_lbf) * LANES + l] += fz
-        W[(out + TIRE_OUTPUT.mx_g_in_lbf) * LANES + l] += (gy_ * fz - gz_ * fy) + mx
-        W[(out + TIRE_OUTPUT.my_g_in_lbf) * LANES + l] += (gz_ * fx - gx_ * fz) + my
-        W[(out + TIRE_OUTPUT.mz_g_in_lbf) * LANES + l] += (gx_ * fy - gy_ * fx) + mz
-        W[(out + TIRE_OUTPUT.axle_torque_in_lbf) * LANES + l] += torque
-        W[(OUTPUT.normal_force_LF_lbf + tire) * LANES + l] += f_nor
-        touching = in_contact | (W[(OUTPUT.contact_LF + tire) * LANES + l] != 0.0)
-        W[(OUTPUT.contact_LF + tire) * LANES + l] = 1.0 if touching else 0.0
+    # ``only`` chooses values, not stores: a branch on it in the lane loop compiles to
+    # masked loads and stores (vmaskmovpd on AVX2, slow on AMD's cores)
+    written_or_added(W, (out + TIRE_OUTPUT.fx_lbf) * LANES + l, fx, only)
+    written_or_added(W, (out + TIRE_OUTPUT.fy_lbf) * LANES + l, fy, only)
+    written_or_added(W, (out + TIRE_OUTPUT.fz_lbf) * LANES + l, fz, only)
+    written_or_added(W, (out + TIRE_OUTPUT.mx_g_in_lbf) * LANES + l, (gy_ * fz - gz_ * fy) + mx, only)
+    written_or_added(W, (out + TIRE_OUTPUT.my_g_in_lbf) * LANES + l, (gz_ * fx - gx_ * fz) + my, only)
+    written_or_added(W, (out + TIRE_OUTPUT.mz_g_in_lbf) * LANES + l, (gx_ * fy - gy_ * fx) + mz, only)
+    written_or_added(W, (out + TIRE_OUTPUT.axle_torque_in_lbf) * LANES + l, torque, only)
+    written_or_added(W, (OUTPUT.normal_force_LF_lbf + tire) * LANES + l, f_nor, only)
+    at = (OUTPUT.contact_LF + tire) * LANES + l
+    touching = in_contact | ((not only) & (W[at] != 0.0))
+    W[at] = select(touching, 1.0, 0.0)
 
 
 @_kernel(inline="always", **FAST)
