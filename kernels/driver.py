@@ -36,7 +36,7 @@ from .layout import (
     TRAJ_OUTPUTS,
 )
 from .models import variant
-from .select import select
+from .select import kept, select
 from .throttle import NEVER_S, advance_segments, load_segment
 
 CHUNKS_PER_THREAD = 2
@@ -94,18 +94,20 @@ def _commit(W, dt_s, refused):
         refuse = refused[l]
         active = W[CONTROL.active * LANES + l] != 0.0
         commit = active & (not refuse)
+        # distances and counts are never -0.0 and diverged is 0 or 1: the same values
+        # as select(condition, new, old), written so that none stores back the value it
+        # read (see select.kept)
         distance = W[SUMMARY.distance_travelled_in * LANES + l]
         W[SUMMARY.distance_travelled_in * LANES + l] = (
-            select(commit, distance + W[CONTROL.step_distance_in * LANES + l], distance))
+            select(commit, distance + W[CONTROL.step_distance_in * LANES + l], kept(distance)))
         committed = W[SUMMARY.steps_taken * LANES + l]
-        W[SUMMARY.steps_taken * LANES + l] = select(commit, committed + 1.0, committed)
+        W[SUMMARY.steps_taken * LANES + l] = select(commit, committed + 1.0, kept(committed))
         step = W[CONTROL.step * LANES + l]
-        steps = select(active, step + 1.0, step)
+        steps = select(active, step + 1.0, kept(step))
         W[CONTROL.step * LANES + l] = steps
         W[CONTROL.t_s * LANES + l] = steps * dt_s
         W[CONTROL.stage_t_s * LANES + l] = steps * dt_s
-        was_diverged = W[CONTROL.diverged * LANES + l]
-        W[CONTROL.diverged * LANES + l] = select(refuse, 1.0, was_diverged)
+        W[CONTROL.diverged * LANES + l] = select(refuse | (W[CONTROL.diverged * LANES + l] != 0.0), 1.0, 0.0)
         stop = refuse | (steps >= W[CONTROL.n_steps * LANES + l]) | event_stops(W, l)
         was_active = W[CONTROL.active * LANES + l]
         W[CONTROL.active * LANES + l] = select(stop, 0.0, was_active)

@@ -36,7 +36,7 @@ from .layout import (
     TOUCHED,
     snapshot_fields,
 )
-from .select import select
+from .select import kept, select
 
 _RAD_S_TO_RPM = 60.0 / (2.0 * math.pi)
 _RAD_TO_DEG = 180.0 / math.pi
@@ -53,23 +53,67 @@ _ROOF = float(REST_POSITION.roof)
 
 
 @njit(inline="always", **FAST)
-def _tire_events(W, l, j, t, active, before_overturn):
-    """Lift-off time and minimum load of tire j; True while it is lifting off.
+def _lifting(W, l, j):
+    """True while tire j is lifting off: off the ground after having touched it.
 
     A tire counts as lifting only once it has touched the ground (on a ramp the level
     start can leave a tire in the air at t = 0: that is not a lift-off).
     """
+    return (W[(OUTPUT.contact_LF + j) * LANES + l] == 0.0) & (W[(TOUCHED.LF + j) * LANES + l] != 0.0)
+
+
+@njit(inline="always", **FAST)
+def _tire_events(W, l, j, t, active, before_overturn):
+    """Lift-off time and minimum load of tire j, and whether it has touched the ground;
+    True while it is lifting off (``_lifting``, which reads the same after this)."""
     in_contact = W[(OUTPUT.contact_LF + j) * LANES + l] != 0.0
     touched = W[(TOUCHED.LF + j) * LANES + l]
-    lifting = (not in_contact) & (touched != 0.0)
+    lifting = _lifting(W, l, j)
     lift_t = W[(SUMMARY.liftoff_time_LF_s + j) * LANES + l]
-    W[(SUMMARY.liftoff_time_LF_s + j) * LANES + l] = select(active & lifting & (lift_t < 0.0), t, lift_t)
-    W[(TOUCHED.LF + j) * LANES + l] = select(active & in_contact, 1.0, touched)
+    # the same values as select(condition, new, old) (times are never -0.0, touched is 0
+    # or 1, a minimum load at most NO_LOAD_YET), written so that no time or flag stores
+    # back the value it read (see select.kept)
+    W[(SUMMARY.liftoff_time_LF_s + j) * LANES + l] = select(active & lifting & (lift_t < 0.0), t, kept(lift_t))
+    W[(TOUCHED.LF + j) * LANES + l] = select((active & in_contact) | (touched != 0.0), 1.0, 0.0)
     load = W[(OUTPUT.normal_force_LF_lbf + j) * LANES + l]
     min_load = W[(SUMMARY.min_normal_force_LF_lbf + j) * LANES + l]
-    W[(SUMMARY.min_normal_force_LF_lbf + j) * LANES + l] = (
-        select(active & before_overturn & (load < min_load), load, min_load))
+    candidate = select(active & before_overturn, load, NO_LOAD_YET)
+    W[(SUMMARY.min_normal_force_LF_lbf + j) * LANES + l] = select(candidate < min_load, candidate, min_load)
     return lifting
+
+
+@njit(inline="always", **FAST)
+def _first_lifting_and_tipping(W, l):
+    """The first tire lifting off in the listing's order LF, LM, LA, RF, RM, RA (-1.0
+    if none) and whether the three tires of one side are lifting at once."""
+    first_lifting = -1.0
+    tipping = False
+    # a loop per side with its own accumulator: one six-tire loop updating both sides'
+    # accumulators, masked by tire index, doubled the time of the event rules
+    for side in range(2):
+        side_up = True
+        for j in range(3 * side, 3 * side + 3):
+            lifting = _lifting(W, l, j)
+            first_lifting = select(lifting & (first_lifting < 0.0), j, first_lifting)
+            side_up &= lifting
+        tipping |= side_up
+    return first_lifting, tipping
+
+
+@njit(inline="always", **FAST)
+def _happenings(W, l, first_lifting, tipping):
+    """Whether lane l is active, and whether each event's condition holds now: lift-off,
+    tip-up, overturn, pitch-over."""
+    active = W[CONTROL.active * LANES + l] != 0.0
+    return (active, active & (first_lifting >= 0.0), active & tipping,
+            active & (abs(W[OUTPUT.roll_rad * LANES + l]) > W[CONTROL.overturn_rad * LANES + l]),
+            active & (abs(W[OUTPUT.pitch_rad * LANES + l]) > PITCHOVER_RAD))
+
+
+@njit(inline="always", **FAST)
+def _is_first(W, l, time_row, happening):
+    """True if an event whose time is in ``time_row`` happens now for the first time."""
+    return happening & (W[time_row * LANES + l] < 0.0)
 
 
 @njit(inline="always", **FAST)
@@ -78,9 +122,8 @@ def _first_time(W, l, time_row, snapshot_row, happening, t, forward_ips, left_rp
     """Record an event's first time (s) in ``time_row`` and the motion then in the four
     rows from ``snapshot_row`` (``layout.snapshot_fields``: forward speed in/s, left and
     right wheel speeds rpm, lateral acceleration g); True at that first time."""
-    event_t = W[time_row * LANES + l]
-    first = happening & (event_t < 0.0)
-    W[time_row * LANES + l] = select(first, t, event_t)
+    first = _is_first(W, l, time_row, happening)
+    W[time_row * LANES + l] = select(first, t, W[time_row * LANES + l])
     at = snapshot_row * LANES + l
     W[at] = select(first, forward_ips, W[at])
     W[at + LANES] = select(first, left_rpm, W[at + LANES])
@@ -97,83 +140,102 @@ def _record_rest(W, l, t, active, overturned, dt_s):
              & (W[OUTPUT.speed_sq_ips2 * LANES + l] < REST_SPEED_IPS * REST_SPEED_IPS)
              & (W[OUTPUT.angular_speed_sq_rad2_per_s2 * LANES + l] < REST_RATE_RAD_PER_S * REST_RATE_RAD_PER_S))
     since = W[CONTROL.quiet_since_s * LANES + l]
-    since = select(quiet & (since < 0.0), t, since)
+    # times and codes are never -0.0: kept (select.kept) changes none of them
+    since = select(quiet & (since < 0.0), t, kept(since))
     since = select(active & (not quiet), NOT_YET, since)
     W[CONTROL.quiet_since_s * LANES + l] = since
     # half a step of slack: t - since is a whole number of steps, up to rounding
     rest_t = W[SUMMARY.rest_time_s * LANES + l]
     at_rest = quiet & (t - since > REST_HOLD_S - 0.5 * dt_s) & (rest_t < 0.0)
-    W[SUMMARY.rest_time_s * LANES + l] = select(at_rest, since, rest_t)
+    W[SUMMARY.rest_time_s * LANES + l] = select(at_rest, since, kept(rest_t))
     upright = W[OUTPUT.upright_cos * LANES + l]
     position = _SIDE
     position = select(upright > REST_UPRIGHT_COS, _WHEELS, position)
     position = select(upright < -REST_UPRIGHT_COS, _ROOF, position)
     code = W[SUMMARY.rest_position_code * LANES + l]
-    W[SUMMARY.rest_position_code * LANES + l] = select(at_rest, position, code)
+    W[SUMMARY.rest_position_code * LANES + l] = select(at_rest, position, kept(code))
+
+
+@njit(inline="always", **FAST)
+def _keep_largest(W, at, keep, value):
+    """W[at] = value where ``keep`` and value is larger, for a maximum of values >= 0
+    starting at 0: the same as select(keep & (value > W[at]), value, W[at]), written so
+    that it does not store back the value it read (see select.kept)."""
+    candidate = select(keep, value, -1.0)
+    largest = W[at]
+    W[at] = select(candidate > largest, candidate, largest)
 
 
 @njit(inline="always", **FAST)
 def _record_lane(W, l, dt_s):
+    """Every event rule of lane l but the events' first times (``_record_first_times``);
+    True if some event happens for the first time now."""
     active = W[CONTROL.active * LANES + l] != 0.0
     t = W[CONTROL.t_s * LANES + l]
     overturn_t = W[SUMMARY.overturn_time_s * LANES + l]
     before_overturn = overturn_t < 0.0
-    # ties go to the first in the listing's order LF, LM, LA, RF, RM, RA
-    first_lifting = -1.0
-    tipping = False  # the three tires of one side lifting at once
-    # a loop per side with its own accumulator: one six-tire loop updating both sides'
-    # accumulators, masked by tire index, doubled the time of the event rules
-    for side in range(2):
-        side_up = True
-        for j in range(3 * side, 3 * side + 3):
-            lifting = _tire_events(W, l, j, t, active, before_overturn)
-            first_lifting = select(lifting & (first_lifting < 0.0), j, first_lifting)
-            side_up &= lifting
-        tipping |= side_up
+    for j in range(6):
+        _tire_events(W, l, j, t, active, before_overturn)
+    first_lifting, tipping = _first_lifting_and_tipping(W, l)
 
-    roll = W[OUTPUT.roll_rad * LANES + l]
-    pitch = W[OUTPUT.pitch_rad * LANES + l]
-    roll_deg = roll * _RAD_TO_DEG
-    pitch_deg = pitch * _RAD_TO_DEG
-    max_roll = W[SUMMARY.max_abs_roll_deg * LANES + l]
-    max_pitch = W[SUMMARY.max_abs_pitch_deg * LANES + l]
+    roll_deg = W[OUTPUT.roll_rad * LANES + l] * _RAD_TO_DEG
+    pitch_deg = W[OUTPUT.pitch_rad * LANES + l] * _RAD_TO_DEG
     keep = active & before_overturn
-    W[SUMMARY.max_abs_roll_deg * LANES + l] = select(keep & (abs(roll_deg) > max_roll), abs(roll_deg), max_roll)
-    W[SUMMARY.max_abs_pitch_deg * LANES + l] = select(keep & (abs(pitch_deg) > max_pitch), abs(pitch_deg), max_pitch)
+    left_rpm = W[OUTPUT.left_wheel_speed_rad_per_s * LANES + l] * _RAD_S_TO_RPM
+    right_rpm = W[OUTPUT.right_wheel_speed_rad_per_s * LANES + l] * _RAD_S_TO_RPM
+    _keep_largest(W, SUMMARY.max_abs_roll_deg * LANES + l, keep, abs(roll_deg))
+    _keep_largest(W, SUMMARY.max_abs_pitch_deg * LANES + l, keep, abs(pitch_deg))
+    _keep_largest(W, SUMMARY.max_left_wheel_speed_rpm * LANES + l, keep, abs(left_rpm))
+    _keep_largest(W, SUMMARY.max_right_wheel_speed_rpm * LANES + l, keep, abs(right_rpm))
+    _, lifting_off, tipping_up, overturning, pitching_over = _happenings(W, l, first_lifting, tipping)
+    first_overturn = _is_first(W, l, SUMMARY.overturn_time_s, overturning)
+    _record_rest(W, l, t, active, (not before_overturn) | first_overturn, dt_s)
+    # the step's distance, added when the step commits
+    W[CONTROL.step_distance_in * LANES + l] = W[OUTPUT.ground_speed_ips * LANES + l] * dt_s
+    return (_is_first(W, l, SUMMARY.first_liftoff_time_s, lifting_off)
+            | _is_first(W, l, SUMMARY.tipup_time_s, tipping_up) | first_overturn
+            | _is_first(W, l, SUMMARY.pitchover_time_s, pitching_over))
 
+
+@njit(inline="always", **FAST)
+def _record_first_times(W, l):
+    """The first times of lane l's events happening now, and the motion then (after
+    ``_record_lane``, whose updates leave every condition read here as it was)."""
+    t = W[CONTROL.t_s * LANES + l]
+    first_lifting, tipping = _first_lifting_and_tipping(W, l)
+    _, lifting_off, tipping_up, overturning, pitching_over = _happenings(W, l, first_lifting, tipping)
     forward = W[OUTPUT.forward_speed_ips * LANES + l]
     left_rpm = W[OUTPUT.left_wheel_speed_rad_per_s * LANES + l] * _RAD_S_TO_RPM
     right_rpm = W[OUTPUT.right_wheel_speed_rad_per_s * LANES + l] * _RAD_S_TO_RPM
-    max_left = W[SUMMARY.max_left_wheel_speed_rpm * LANES + l]
-    max_right = W[SUMMARY.max_right_wheel_speed_rpm * LANES + l]
-    W[SUMMARY.max_left_wheel_speed_rpm * LANES + l] = select(keep & (abs(left_rpm) > max_left), abs(left_rpm), max_left)
-    W[SUMMARY.max_right_wheel_speed_rpm * LANES + l] = select(keep & (abs(right_rpm) > max_right), abs(right_rpm),
-                                                              max_right)
     lateral_g = W[OUTPUT.lateral_accel_ips2 * LANES + l] * W[CONTROL.inv_gravity_s2_per_in * LANES + l]
     first = _first_time(W, l, SUMMARY.first_liftoff_time_s, SUMMARY.forward_speed_at_liftoff_ips,
-                        active & (first_lifting >= 0.0), t, forward, left_rpm, right_rpm, lateral_g)
+                        lifting_off, t, forward, left_rpm, right_rpm, lateral_g)
     tire = W[SUMMARY.first_liftoff_tire_index * LANES + l]
     W[SUMMARY.first_liftoff_tire_index * LANES + l] = select(first, first_lifting, tire)
     roll_at = W[SUMMARY.roll_at_liftoff_deg * LANES + l]
-    W[SUMMARY.roll_at_liftoff_deg * LANES + l] = select(first, roll_deg, roll_at)
-    _first_time(W, l, SUMMARY.tipup_time_s, SUMMARY.forward_speed_at_tipup_ips,
-                active & tipping, t, forward, left_rpm, right_rpm, lateral_g)
-    overturning = _first_time(W, l, SUMMARY.overturn_time_s, SUMMARY.forward_speed_at_overturn_ips,
-                              active & (abs(roll) > W[CONTROL.overturn_rad * LANES + l]), t, forward,
-                              left_rpm, right_rpm, lateral_g)
-    _first_time(W, l, SUMMARY.pitchover_time_s, SUMMARY.forward_speed_at_pitchover_ips,
-                active & (abs(pitch) > PITCHOVER_RAD), t, forward, left_rpm, right_rpm, lateral_g)
-    _record_rest(W, l, t, active, (not before_overturn) | overturning, dt_s)
-    # the step's distance, added when the step commits
-    W[CONTROL.step_distance_in * LANES + l] = W[OUTPUT.ground_speed_ips * LANES + l] * dt_s
+    W[SUMMARY.roll_at_liftoff_deg * LANES + l] = select(first, W[OUTPUT.roll_rad * LANES + l] * _RAD_TO_DEG,
+                                                        roll_at)
+    _first_time(W, l, SUMMARY.tipup_time_s, SUMMARY.forward_speed_at_tipup_ips, tipping_up, t, forward,
+                left_rpm, right_rpm, lateral_g)
+    _first_time(W, l, SUMMARY.overturn_time_s, SUMMARY.forward_speed_at_overturn_ips, overturning, t,
+                forward, left_rpm, right_rpm, lateral_g)
+    _first_time(W, l, SUMMARY.pitchover_time_s, SUMMARY.forward_speed_at_pitchover_ips, pitching_over, t,
+                forward, left_rpm, right_rpm, lateral_g)
 
 
 @njit(**FAST)  # called, not inlined: Numba copies an inlined function's whole IR at each call
 def record_events(W, dt_s):
     """Update every lane's event summary from its state at its clock and the outputs
     the derivative computed there."""
+    first = False
     for l in range(LANES):
-        _record_lane(W, l, dt_s)
+        first |= _record_lane(W, l, dt_s)
+    # the first times in their own loop, only in a step where some lane's event first
+    # happens: selections storing back what they read, several under one condition,
+    # compile to masked stores (vmaskmovpd on AVX2, slow on AMD's cores)
+    if first:
+        for l in range(LANES):
+            _record_first_times(W, l)
 
 
 @njit(inline="always", **FAST)

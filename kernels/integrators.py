@@ -35,9 +35,11 @@ def euler_step(W, W_bits, dt_s, model, refused, segment, vehicles, plan_times_s,
         bad = False
         for i in range(n_states):
             bad |= out_of_range(W_bits, STATE + i, l) | out_of_range(W_bits, RATE + i, l)
-        active = W[CONTROL.active * LANES + l] != 0.0
-        refused[l] = active & bad
-        commit = active & (not bad)
+        refused[l] = (W[CONTROL.active * LANES + l] != 0.0) & bad
+    # the update in a loop of its own, its condition read back from memory: in the
+    # check's loop LLVM made the selections masked loads and stores (see select.kept)
+    for l in range(LANES):
+        commit = (W[CONTROL.active * LANES + l] != 0.0) & (not refused[l])
         for i in range(n_states):
             old = W[(STATE + i) * LANES + l]
             W[(STATE + i) * LANES + l] = select(commit, old + W[(RATE + i) * LANES + l] * dt_s, old)

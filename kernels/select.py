@@ -31,3 +31,24 @@ def select(typingctx, condition, if_true, if_false):
         false_value = context.cast(builder, false_value, sig.args[2], result)
         return builder.select(condition_bit, true_value, false_value)
     return signature, codegen
+
+
+@intrinsic
+def kept(typingctx, value):
+    """``value + 0.0``: the same value for any float but -0.0 (which becomes +0.0), as a
+    result the backend cannot see as the value just read from where it is stored.
+
+    ``W[i] = select(c, new, W[i])`` in a vectorized lane loop can compile to a masked
+    store (LLVM's DAG combiner folds a store of a select of a load from the same place
+    into one): vmaskmovpd on AVX2, which AMD's cores run microcoded, several times slower
+    than a blend and a plain store. ``select(c, new, kept(W[i]))`` compiles to those;
+    for a row that never holds -0.0 (times, counters, distances, codes) it stores the
+    same bits.
+    """
+    if not isinstance(value, types.Float):
+        return None
+
+    def codegen(context, builder, sig, args):
+        # an fadd without fast-math flags: LLVM may not fold x + 0.0 to x (no nsz)
+        return builder.fadd(args[0], context.get_constant(sig.args[0], 0.0))
+    return value(value), codegen

@@ -1,4 +1,4 @@
-"""kernels.select.select: the lane loops' branch-free conditional.
+"""kernels.select: the lane loops' branch-free conditional, and ``kept``.
 
 It must give what Python's ``if_true if condition else if_false`` gives, in the type
 Numba unifies the two branches to (an int and a float give a float), for every kind of
@@ -7,12 +7,19 @@ element).
 """
 
 import math
+import platform
+import re
 
 import numpy as np
 import pytest
 from numba import njit
 
-from kernels.select import select
+from kernels.driver import _commit
+from kernels.flags import FAST
+from kernels.integrators import euler_step
+from kernels.layout import LANES
+from kernels.models import VARIANTS
+from kernels.select import kept, select
 
 
 @njit
@@ -51,3 +58,53 @@ def test_select_unifies_an_int_and_a_float_as_a_conditional_expression_does(flag
 def test_select_on_a_comparison_and_outside_fast_math_sees_nan():
     assert _select_comparison(-2.0) == (2.0, 0.0)
     assert _select_comparison(math.nan)[1] == 1.0
+
+
+# --- kept: a value the backend cannot see as the one just read from where it is stored
+
+@njit(**FAST)
+def _kept_each(values):
+    out = np.empty(values.size)
+    for i in range(values.size):
+        out[i] = kept(values[i])
+    return out
+
+
+def test_kept_is_its_value_but_for_negative_zero_which_it_adds_zero_to():
+    """Same bits for every finite value and for +0.0; -0.0 + 0.0 = +0.0, so a kept that
+    LLVM (or an edit) reduced to the value itself would give -0.0 back and fail here."""
+    rng = np.random.default_rng(11)
+    values = np.concatenate([rng.normal(scale=1e3, size=1000), [0.0, 1e-310, -1e-310, 1e300, -1.0, 5.0]])
+    assert np.array_equal(_kept_each(values).view(np.int64), values.view(np.int64))
+    assert np.signbit(-0.0) and not np.signbit(_kept_each(np.array([-0.0]))[0])
+
+
+_MASKED_STORE = re.compile(
+    r"vmaskmovp[sd]\s+%[xy]mm\d+,\s*%[xy]mm\d+,\s*[^%\s]"  # AVX2: vmaskmovpd %src, %mask, memory
+    r"|vmov\w*\s+%[xyz]mm\d+,\s*[^%\s][^\n{]*\{%k\d\}")  # AVX-512: a store under a k mask
+_THESIS = VARIANTS["thesis"].code
+
+
+@njit(**FAST)
+def _commit_and_euler_update(W, W_bits, refused, segment, vehicles, plan_times_s, plan_left, plan_right,
+                             plan_rows, peak):
+    euler_step(W, W_bits, 0.001, _THESIS, refused, segment, vehicles, plan_times_s, plan_left, plan_right,
+               plan_rows, peak)
+    _commit(W, 0.001, refused)
+
+
+@pytest.mark.skipif(platform.machine() not in ("x86_64", "AMD64"), reason="x86 masked stores")
+def test_the_euler_update_and_the_step_commit_store_no_masked_vectors():
+    """Every step stores the state and the step's counters in every lane: as selections
+    storing back what they read they compiled to masked stores (vmaskmovpd, microcoded on
+    AMD's cores: 87-95 against 71-74 ns per thesis vehicle-step with these and the event
+    rules' written as blends). Fails if the update goes back into the check's loop, or a
+    counter's ``kept`` is dropped."""
+    W = np.zeros(VARIANTS["thesis"].n_rows * LANES)
+    plans = np.zeros((LANES, 2))
+    _commit_and_euler_update(W, W.view(np.int64), np.zeros(LANES, np.bool_), np.zeros(LANES, np.int64),
+                             np.full(LANES, -1, np.int64), plans, plans, plans, np.full(LANES, 2, np.int64),
+                             np.zeros(LANES))
+    asm = _commit_and_euler_update.inspect_asm(_commit_and_euler_update.signatures[0])
+    assert "vfmadd" in asm or "vmulpd" in asm  # the update compiled vectorized
+    assert not _MASKED_STORE.findall(asm)
