@@ -18,7 +18,7 @@ from numba.extending import overload
 from .dispatch import GLUE, derivative, position_rates, variant_sizes
 from .flags import FAST
 from .layout import CONTROL, LANES, RATE, STAGE_START, STAGE_SUM, STATE
-from .select import select
+from .select import masked, select
 from .throttle import advance_segments
 
 
@@ -29,20 +29,32 @@ def euler_step(W, W_bits, dt_s, model, refused, segment, vehicles, plan_times_s,
     _, n_states, _ = variant_sizes(model)
     # lanes outer, states inner: the state loop has a constant trip count and unrolls,
     # so the lane loop vectorizes with constant row offsets
+    any_refused = False
     for l in range(LANES):
         # |y| and |f| below 2**1022 keep y + f dt (dt < 1) finite, so the check needs no
         # second pass over the new state
         bad = False
         for i in range(n_states):
             bad |= out_of_range(W_bits, STATE + i, l) | out_of_range(W_bits, RATE + i, l)
-        refused[l] = (W[CONTROL.active * LANES + l] != 0.0) & bad
-    # the update in a loop of its own, its condition read back from memory: in the
-    # check's loop LLVM made the selections masked loads and stores (see select.kept)
-    for l in range(LANES):
-        commit = (W[CONTROL.active * LANES + l] != 0.0) & (not refused[l])
-        for i in range(n_states):
-            old = W[(STATE + i) * LANES + l]
-            W[(STATE + i) * LANES + l] = select(commit, old + W[(RATE + i) * LANES + l] * dt_s, old)
+        active = W[CONTROL.active * LANES + l] != 0.0
+        refused[l] = active & bad
+        any_refused |= active & bad
+        W_bits[CONTROL.stepping * LANES + l] = select(active, np.int64(-1), np.int64(0))
+    if any_refused:  # a lane's state stays as it was: a selection per value
+        for l in range(LANES):
+            commit = (W[CONTROL.active * LANES + l] != 0.0) & (not refused[l])
+            for i in range(n_states):
+                old = W[(STATE + i) * LANES + l]
+                W[(STATE + i) * LANES + l] = select(commit, old + W[(RATE + i) * LANES + l] * dt_s, old)
+    else:
+        # every active lane steps; a stopped lane's rates count as +0.0 (its state, which
+        # nothing reads again, stays but for a -0.0 turning +0.0). Written as selections
+        # (in this loop or the check's), LLVM compiled the update to masked loads and
+        # stores, or to a branch per lane (see select.kept, select.masked)
+        for l in range(LANES):
+            stepping = W_bits[CONTROL.stepping * LANES + l]
+            for i in range(n_states):
+                W[(STATE + i) * LANES + l] += masked(W[(RATE + i) * LANES + l], stepping) * dt_s
 
 
 @njit(inline="always", **FAST)

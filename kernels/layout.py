@@ -65,6 +65,7 @@ CONTROL = _rows.group("Control", (
     "inv_gravity_s2_per_in",  # 1 / the variant's gravity, for accelerations in g (set by its init_lane)
     "step_distance_in",  # horizontal distance of the step being taken, added when it commits
     "quiet_since_s",   # start of the running quiet interval after an overturn (NOT_YET: not quiet), s
+    "stepping",        # Euler's step: every bit set (read as int64) where the lane is active, else 0
 ))
 TOUCHED = _rows.group("Touched", TIRES)  # 1.0 once the tire has touched the ground
 

@@ -52,3 +52,20 @@ def kept(typingctx, value):
         # an fadd without fast-math flags: LLVM may not fold x + 0.0 to x (no nsz)
         return builder.fadd(args[0], context.get_constant(sig.args[0], 0.0))
     return value(value), codegen
+
+
+@intrinsic
+def masked(typingctx, value, mask):
+    """``value`` (float64) where ``mask`` (int64) has every bit set, +0.0 where it has
+    none: the bits of both and-ed. With the mask read from memory LLVM does not know it
+    is all or nothing, so it keeps the and (a vector and, in a loop that vectorizes)
+    where it turns a selection into a branch."""
+    if not (isinstance(value, types.Float) and value.bitwidth == 64 and isinstance(mask, types.Integer)):
+        return None
+
+    def codegen(context, builder, sig, args):
+        from llvmlite import ir
+        i64 = ir.IntType(64)
+        bits = builder.and_(builder.bitcast(args[0], i64), context.cast(builder, args[1], sig.args[1], types.int64))
+        return builder.bitcast(bits, ir.DoubleType())
+    return types.float64(value, mask), codegen

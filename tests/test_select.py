@@ -19,7 +19,7 @@ from kernels.flags import FAST
 from kernels.integrators import euler_step
 from kernels.layout import LANES
 from kernels.models import VARIANTS
-from kernels.select import kept, select
+from kernels.select import kept, masked, select
 
 
 @njit
@@ -77,6 +77,22 @@ def test_kept_is_its_value_but_for_negative_zero_which_it_adds_zero_to():
     values = np.concatenate([rng.normal(scale=1e3, size=1000), [0.0, 1e-310, -1e-310, 1e300, -1.0, 5.0]])
     assert np.array_equal(_kept_each(values).view(np.int64), values.view(np.int64))
     assert np.signbit(-0.0) and not np.signbit(_kept_each(np.array([-0.0]))[0])
+
+
+@njit(**FAST)
+def _masked_each(values, masks):
+    out = np.empty(values.size)
+    for i in range(values.size):
+        out[i] = masked(values[i], masks[i])
+    return out
+
+
+def test_masked_is_the_value_under_a_full_mask_and_plus_zero_under_an_empty_one():
+    values = np.array([1.5, -0.0, -3e-310, 1e300, np.inf, np.nan, -2.0])
+    full = _masked_each(values, np.full(values.size, -1, np.int64))
+    assert np.array_equal(full.view(np.int64), values.view(np.int64))
+    empty = _masked_each(values, np.zeros(values.size, np.int64))
+    assert np.array_equal(empty.view(np.int64), np.zeros(values.size, np.int64))  # +0.0, NaN included
 
 
 _MASKED_STORE = re.compile(
