@@ -145,6 +145,61 @@ def attitude_and_rates(W, l, wx, wy, wz):
     return a11, a12, a13, a21, a22, a23, a31, a32, a33
 
 @_kernel(inline="always", **FAST)
+def side_kinematics(W, l, side, a11, a12, a13, a21, a22, a23, a31, a32, a33, wgx, wgy, wgz, plane):
+    """``kinematics`` for one side (0 left, 1 right), from A and the chassis's angular
+    velocity in the global frame (rad/s); True if its tires lie on their side."""
+    dx, dy, dz = W[DERIVED.down_x * LANES + l], W[DERIVED.down_y * LANES + l], W[DERIVED.down_z * LANES + l]
+    radius = W[P.tire_radius_in * LANES + l]
+    half_width = W[DERIVED.tire_half_width_in * LANES + l]
+    torus = W[DERIVED.torus * LANES + l] != 0.0
+    disc = W[DERIVED.disc * LANES + l] != 0.0
+    threshold_sq = W[DERIVED.spin_threshold_sq * LANES + l]
+    axle = P.left_axle_dir_x + 3 * side
+    u0x, u0y, u0z = W[axle * LANES + l], W[(axle + 1) * LANES + l], W[(axle + 2) * LANES + l]
+    ux = a11 * u0x + a12 * u0y + a13 * u0z
+    uy = a21 * u0x + a22 * u0y + a23 * u0z
+    uz = a31 * u0x + a32 * u0y + a33 * u0z
+    thd = W[(THD_L + side) * LANES + l]
+    swx = wgx + thd * ux
+    swy = wgy + thd * uy
+    swz = wgz + thd * uz
+    row = SIDE_ROWS + SIDE_STRIDE * side
+    W[(row + SIDE.axle_x) * LANES + l] = ux
+    W[(row + SIDE.axle_y) * LANES + l] = uy
+    W[(row + SIDE.axle_z) * LANES + l] = uz
+    W[(row + SIDE.wheel_wx) * LANES + l] = swx
+    W[(row + SIDE.wheel_wy) * LANES + l] = swy
+    W[(row + SIDE.wheel_wz) * LANES + l] = swz
+    W[(row + SIDE.spinning) * LANES + l] = select(swx * swx + swy * swy + swz * swz > threshold_sq, 1.0, 0.0)
+    if not plane:
+        return False
+    ox, oy, oz, extent, s_sq, inv_s = side_shape(ux, uy, uz, dx, dy, dz, radius, half_width, torus, disc)
+    W[(row + SIDE.offset_x) * LANES + l] = ox
+    W[(row + SIDE.offset_y) * LANES + l] = oy
+    W[(row + SIDE.offset_z) * LANES + l] = oz
+    W[(row + SIDE.extent_in) * LANES + l] = extent
+    ground_normal = W[DERIVED.ground_normal * LANES + l] != 0.0
+    # selections of loads made in every lane: a load under a condition kept this
+    # lane loop scalar on AVX2 (LLVM would need masked loads to vectorize it)
+    nx = select(ground_normal, W[DERIVED.normal_x * LANES + l], 0.0)
+    ny = select(ground_normal, W[DERIVED.normal_y * LANES + l], 0.0)
+    nz = select(ground_normal, W[DERIVED.normal_z * LANES + l], -1.0)  # the listing's, above ground
+    mx, my, mz, m_axle = stop_arm(ox, oy, oz, ux, uy, uz, nx, ny, nz, W[DERIVED.rim_fraction * LANES + l])
+    W[(row + SIDE.stop_arm_x) * LANES + l] = mx
+    W[(row + SIDE.stop_arm_y) * LANES + l] = my
+    W[(row + SIDE.stop_arm_z) * LANES + l] = mz
+    W[(row + SIDE.stop_axle_arm) * LANES + l] = m_axle
+    # the tread's direction on the plane, for every tire of the side (the listing's
+    # vertical normal with either sign: see tire_contact)
+    tx, ty, tz, inv_t = tread_direction(ux, uy, uz, nx, ny, nz, s_sq, inv_s)  # d = -n
+    W[(row + SIDE.tread_x) * LANES + l] = tx
+    W[(row + SIDE.tread_y) * LANES + l] = ty
+    W[(row + SIDE.tread_z) * LANES + l] = tz
+    W[(row + SIDE.inv_tread) * LANES + l] = inv_t
+    return inv_t == 0.0
+
+
+@_kernel(inline="always", **FAST)
 def kinematics(W, l, plane=True):
     """A, A skew(w), and each side's axle, wheel angular velocity and, with ``plane`` (a
     constant; not in a block whose every lane drives on the heightfield, whose tires
@@ -165,56 +220,10 @@ def kinematics(W, l, plane=True):
     wgx = a11 * wx + a12 * wy + a13 * wz
     wgy = a21 * wx + a22 * wy + a23 * wz
     wgz = a31 * wx + a32 * wy + a33 * wz
-    dx, dy, dz = W[DERIVED.down_x * LANES + l], W[DERIVED.down_y * LANES + l], W[DERIVED.down_z * LANES + l]
-    radius = W[P.tire_radius_in * LANES + l]
-    half_width = W[DERIVED.tire_half_width_in * LANES + l]
-    torus = W[DERIVED.torus * LANES + l] != 0.0
-    disc = W[DERIVED.disc * LANES + l] != 0.0
-    threshold_sq = W[DERIVED.spin_threshold_sq * LANES + l]
-    lying = False
-    for side in range(2):
-        axle = P.left_axle_dir_x + 3 * side
-        u0x, u0y, u0z = W[axle * LANES + l], W[(axle + 1) * LANES + l], W[(axle + 2) * LANES + l]
-        ux = a11 * u0x + a12 * u0y + a13 * u0z
-        uy = a21 * u0x + a22 * u0y + a23 * u0z
-        uz = a31 * u0x + a32 * u0y + a33 * u0z
-        thd = W[(THD_L + side) * LANES + l]
-        swx = wgx + thd * ux
-        swy = wgy + thd * uy
-        swz = wgz + thd * uz
-        row = SIDE_ROWS + SIDE_STRIDE * side
-        W[(row + SIDE.axle_x) * LANES + l] = ux
-        W[(row + SIDE.axle_y) * LANES + l] = uy
-        W[(row + SIDE.axle_z) * LANES + l] = uz
-        W[(row + SIDE.wheel_wx) * LANES + l] = swx
-        W[(row + SIDE.wheel_wy) * LANES + l] = swy
-        W[(row + SIDE.wheel_wz) * LANES + l] = swz
-        W[(row + SIDE.spinning) * LANES + l] = (
-            1.0 if swx * swx + swy * swy + swz * swz > threshold_sq else 0.0)
-        if not plane:
-            continue
-        ox, oy, oz, extent, s_sq, inv_s = side_shape(ux, uy, uz, dx, dy, dz, radius, half_width, torus, disc)
-        W[(row + SIDE.offset_x) * LANES + l] = ox
-        W[(row + SIDE.offset_y) * LANES + l] = oy
-        W[(row + SIDE.offset_z) * LANES + l] = oz
-        W[(row + SIDE.extent_in) * LANES + l] = extent
-        ground_normal = W[DERIVED.ground_normal * LANES + l] != 0.0
-        nx = W[DERIVED.normal_x * LANES + l] if ground_normal else 0.0
-        ny = W[DERIVED.normal_y * LANES + l] if ground_normal else 0.0
-        nz = W[DERIVED.normal_z * LANES + l] if ground_normal else -1.0  # the listing's, above ground
-        mx, my, mz, m_axle = stop_arm(ox, oy, oz, ux, uy, uz, nx, ny, nz, W[DERIVED.rim_fraction * LANES + l])
-        W[(row + SIDE.stop_arm_x) * LANES + l] = mx
-        W[(row + SIDE.stop_arm_y) * LANES + l] = my
-        W[(row + SIDE.stop_arm_z) * LANES + l] = mz
-        W[(row + SIDE.stop_axle_arm) * LANES + l] = m_axle
-        # the tread's direction on the plane, for every tire of the side (the listing's
-        # vertical normal with either sign: see tire_contact)
-        tx, ty, tz, inv_t = tread_direction(ux, uy, uz, nx, ny, nz, s_sq, inv_s)  # d = -n
-        W[(row + SIDE.tread_x) * LANES + l] = tx
-        W[(row + SIDE.tread_y) * LANES + l] = ty
-        W[(row + SIDE.tread_z) * LANES + l] = tz
-        W[(row + SIDE.inv_tread) * LANES + l] = inv_t
-        lying |= inv_t == 0.0
+    # the two sides written out, not a loop: an inner loop LLVM leaves rolled (its body
+    # is long) keeps the lane loop around it scalar
+    lying = side_kinematics(W, l, 0, a11, a12, a13, a21, a22, a23, a31, a32, a33, wgx, wgy, wgz, plane)
+    lying |= side_kinematics(W, l, 1, a11, a12, a13, a21, a22, a23, a31, a32, a33, wgx, wgy, wgz, plane)
     return lying
 
 @_kernel(inline="always", **FAST)
@@ -630,10 +639,10 @@ def project_block(W, refused):
                               W[(A0 + 3) * LANES + l])
             inv = 1.0 / math.sqrt(q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
             stepped = (W[CONTROL.active * LANES + l] != 0.0) & (not refused[l])
-            W[A0 * LANES + l] = q0 * inv if stepped else q0
-            W[(A0 + 1) * LANES + l] = q1 * inv if stepped else q1
-            W[(A0 + 2) * LANES + l] = q2 * inv if stepped else q2
-            W[(A0 + 3) * LANES + l] = q3 * inv if stepped else q3
+            W[A0 * LANES + l] = select(stepped, q0 * inv, q0)
+            W[(A0 + 1) * LANES + l] = select(stepped, q1 * inv, q1)
+            W[(A0 + 2) * LANES + l] = select(stepped, q2 * inv, q2)
+            W[(A0 + 3) * LANES + l] = select(stepped, q3 * inv, q3)
 
 
 def build(attitude):
