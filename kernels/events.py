@@ -64,8 +64,8 @@ def _lifting(W, l, j):
 
 @njit(inline="always", **FAST)
 def _tire_events(W, l, j, t, active, before_overturn):
-    """Lift-off time and minimum load of tire j, and whether it has touched the ground;
-    True while it is lifting off (``_lifting``, which reads the same after this)."""
+    """Lift-off time and minimum load of tire j, and whether it has touched the ground
+    (``_lifting`` reads the same after this as before)."""
     in_contact = W[(OUTPUT.contact_LF + j) * LANES + l] != 0.0
     touched = W[(TOUCHED.LF + j) * LANES + l]
     lifting = _lifting(W, l, j)
@@ -79,7 +79,6 @@ def _tire_events(W, l, j, t, active, before_overturn):
     min_load = W[(SUMMARY.min_normal_force_LF_lbf + j) * LANES + l]
     candidate = select(active & before_overturn, load, NO_LOAD_YET)
     W[(SUMMARY.min_normal_force_LF_lbf + j) * LANES + l] = select(candidate < min_load, candidate, min_load)
-    return lifting
 
 
 @njit(inline="always", **FAST)
@@ -102,10 +101,10 @@ def _first_lifting_and_tipping(W, l):
 
 @njit(inline="always", **FAST)
 def _happenings(W, l, first_lifting, tipping):
-    """Whether lane l is active, and whether each event's condition holds now: lift-off,
+    """Whether each event's condition holds now in lane l (an active lane): lift-off,
     tip-up, overturn, pitch-over."""
     active = W[CONTROL.active * LANES + l] != 0.0
-    return (active, active & (first_lifting >= 0.0), active & tipping,
+    return (active & (first_lifting >= 0.0), active & tipping,
             active & (abs(W[OUTPUT.roll_rad * LANES + l]) > W[CONTROL.overturn_rad * LANES + l]),
             active & (abs(W[OUTPUT.pitch_rad * LANES + l]) > PITCHOVER_RAD))
 
@@ -187,7 +186,7 @@ def _record_lane(W, l, dt_s):
     _keep_largest(W, SUMMARY.max_abs_pitch_deg * LANES + l, keep, abs(pitch_deg))
     _keep_largest(W, SUMMARY.max_left_wheel_speed_rpm * LANES + l, keep, abs(left_rpm))
     _keep_largest(W, SUMMARY.max_right_wheel_speed_rpm * LANES + l, keep, abs(right_rpm))
-    _, lifting_off, tipping_up, overturning, pitching_over = _happenings(W, l, first_lifting, tipping)
+    lifting_off, tipping_up, overturning, pitching_over = _happenings(W, l, first_lifting, tipping)
     first_overturn = _is_first(W, l, SUMMARY.overturn_time_s, overturning)
     _record_rest(W, l, t, active, (not before_overturn) | first_overturn, dt_s)
     # the step's distance, added when the step commits
@@ -203,7 +202,7 @@ def _record_first_times(W, l):
     ``_record_lane``, whose updates leave every condition read here as it was)."""
     t = W[CONTROL.t_s * LANES + l]
     first_lifting, tipping = _first_lifting_and_tipping(W, l)
-    _, lifting_off, tipping_up, overturning, pitching_over = _happenings(W, l, first_lifting, tipping)
+    lifting_off, tipping_up, overturning, pitching_over = _happenings(W, l, first_lifting, tipping)
     forward = W[OUTPUT.forward_speed_ips * LANES + l]
     left_rpm = W[OUTPUT.left_wheel_speed_rad_per_s * LANES + l] * _RAD_S_TO_RPM
     right_rpm = W[OUTPUT.right_wheel_speed_rad_per_s * LANES + l] * _RAD_S_TO_RPM
