@@ -37,8 +37,9 @@ def euler_step(W, W_bits, dt_s, model, refused, segment, vehicles, plan_times_s,
         for i in range(n_states):
             bad |= out_of_range(W_bits, STATE + i, l) | out_of_range(W_bits, RATE + i, l)
         active = W[CONTROL.active * LANES + l] != 0.0
-        refused[l] = active & bad
-        any_refused |= active & bad
+        refuse = active & bad
+        refused[l] = refuse
+        any_refused |= refuse
         W_bits[CONTROL.stepping * LANES + l] = select(active, np.int64(-1), np.int64(0))
     if any_refused:  # a lane's state stays as it was: a selection per value
         for l in range(LANES):

@@ -12,6 +12,7 @@ its corners runs a lane at a time) and one value is expensive and seldom wanted,
 branch that skips it is faster: there ``hull.hull_forces`` keeps a branch.
 """
 
+from llvmlite import ir
 from numba import types
 from numba.extending import intrinsic
 
@@ -64,7 +65,6 @@ def masked(typingctx, value, mask):
         return None
 
     def codegen(context, builder, sig, args):
-        from llvmlite import ir
         i64 = ir.IntType(64)
         bits = builder.and_(builder.bitcast(args[0], i64), context.cast(builder, args[1], sig.args[1], types.int64))
         return builder.bitcast(bits, ir.DoubleType())
