@@ -58,6 +58,8 @@ from .parameters import N_PLANKS
 from .terrain import GATE_MARGIN_IN, heightfield_cell, heightfield_corners, plank_near, tilt_plane
 from .tire import (
     heightfield_tire_contact,
+    heightfield_tire_roots,
+    heightfield_tire_surface,
     plank_tire_contact,
     side_shape,
     stop_arm,
@@ -294,17 +296,26 @@ def plank_on_tire(W, l, tire):
 
 
 @_kernel(inline="always", **FAST)
-def heightfield_on_tire(W, l, tire, inv_spacing, only, listing_direction):
-    """Add the heightfield's force on one tire (its cell below the hub in rows
-    HEIGHTFIELD_CELL), its moment about G and its axle torque to the tire's rows (after
-    ``tire_on_chassis``); with ``only``, write them instead: the heightfield is the
-    tire's whole ground (a block whose every lane drives on it, where
+def heightfield_surface_of_tire(W, l, tire):
+    """The heightfield's tangent plane below one tire's hub (its height, slopes and roots
+    in rows HEIGHTFIELD_SURFACE) and the tire's shape and frame on it, into rows
+    HEIGHTFIELD_SURFACE."""
+    _, _, _, _, _, hz, _, _, _ = hub_motion(W, l, tire)
+    heightfield_tire_surface(W, l, SIDE_ROWS + SIDE_STRIDE * (tire // 3), hz)
+
+
+@_kernel(inline="always", **FAST)
+def heightfield_on_tire(W, l, tire, only, listing_direction):
+    """Add the heightfield's force on one tire (its tangent plane and frame in rows
+    HEIGHTFIELD_SURFACE), its moment about G and its axle torque to the tire's rows
+    (after ``tire_on_chassis``); with ``only``, write them instead: the heightfield is
+    the tire's whole ground (a block whose every lane drives on it, where
     ``tire_on_chassis``'s plane would give exactly 0). ``listing_direction``: see
     ``tire.contact_force``."""
-    gx_, gy_, gz_, hx, hy, hz, vx, vy, vz = hub_motion(W, l, tire)
+    gx_, gy_, gz_, _, _, _, vx, vy, vz = hub_motion(W, l, tire)
     row = SIDE_ROWS + SIDE_STRIDE * (tire // 3)
-    fx, fy, fz, mx, my, mz, f_nor, in_contact = heightfield_tire_contact(W, l, row, hx, hy, hz, vx, vy, vz,
-                                                                         inv_spacing, listing_direction)
+    fx, fy, fz, mx, my, mz, f_nor, in_contact = heightfield_tire_contact(W, l, row, vx, vy, vz,
+                                                                         listing_direction)
     surface_force_on_tire(W, l, tire, row, gx_, gy_, gz_, fx, fy, fz, mx, my, mz, f_nor, in_contact, only)
 
 
@@ -521,12 +532,17 @@ def heightfield_block(W, only):
             _, _, _, hx, hy, _, _, _, _ = hub_motion(W, l, tire)
             heightfield_cell(W, l, hx, hy, n_x, n_y, x0, y0, inv_spacing)
         heightfield_corners(W)
+        row = SIDE_ROWS + SIDE_STRIDE * (tire // 3)
+        for l in range(LANES):
+            heightfield_tire_roots(W, l, row, inv_spacing)
+        for l in range(LANES):
+            heightfield_surface_of_tire(W, l, tire)
         if listing_direction:
             for l in range(LANES):
-                heightfield_on_tire(W, l, tire, inv_spacing, only, True)
+                heightfield_on_tire(W, l, tire, only, True)
         else:
             for l in range(LANES):
-                heightfield_on_tire(W, l, tire, inv_spacing, only, False)
+                heightfield_on_tire(W, l, tire, only, False)
     hull_near = False
     top = W[GRID_START + HEIGHTFIELD.max_height_in]
     for l in range(LANES):

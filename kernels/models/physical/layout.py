@@ -132,6 +132,20 @@ HEIGHTFIELD_CELL = _rows.group("HeightfieldCell", (
 the hub's fractions across it, whether it is inside the grid along x and y, and the
 heights at its corners (in)."""
 
+HEIGHTFIELD_SURFACE = _rows.group("HeightfieldSurface", (
+    "height_in", "dh_dx", "dh_dy",       # the heightfield's height (in, up) and slopes below the hub
+    "axle_cos", "axle_sin", "inv_axle_sin", "inv_slope_norm",  # ``tire.slope_roots``
+    "distance_in",                       # the hub's height above the tangent plane below it
+    "normal_x", "normal_y", "normal_z",  # that plane's upward unit normal, global
+    "offset_x", "offset_y", "offset_z",  # o: the tire's undeformed lowest point on it from the hub, in
+    "extent_in",                         # E = -o . n
+    "tread_x", "tread_y", "tread_z",     # t = u x n
+    "inv_tread",                         # 1 / |t|, 0 for a tire on its side
+    "stop_arm_x", "stop_arm_y", "stop_arm_z",  # moment of a unit rim-stop force (``tire.stop_arm``)
+))
+"""The heightfield's tangent plane below one tire's hub and the tire's shape and frame on
+it (a tire at a time, from its cell in rows HEIGHTFIELD_CELL), for its contact."""
+
 HULL_CORNER = _rows.group("HullCorner", ("from_g_x", "from_g_y", "from_g_z"))
 """The hull corner whose heightfield contact is being computed (a corner at a time):
 its position from G, global (in)."""

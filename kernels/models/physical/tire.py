@@ -12,7 +12,7 @@ from ...flags import FAST
 from ...layout import LANES
 from ...select import select
 from ..thesis.tire import friction_forces
-from .layout import DERIVED, SIDE, P
+from .layout import DERIVED, HEIGHTFIELD_SURFACE, SIDE, P
 from .terrain import heightfield_cell_slopes, plank_distance, plank_exists
 
 _TINY_SQ = 1e-24
@@ -37,7 +37,16 @@ def side_shape(ux, uy, uz, dx, dy, dz, radius, half_width, torus, disc):
 def slope_shape(ux, uy, uz, dh_dx, dh_dy, radius, half_width, torus, disc):
     """``side_shape`` for the "down" of a surface z = -h(x, y) with slopes dh/dx, dh/dy:
     d = (dh/dx, dh/dy, 1) / m, m = sqrt(1 + |grad h|^2). Returns o, E, s^2, 1 / s as
-    ``side_shape`` does, and 1 / m.
+    ``side_shape`` does, and 1 / m (``slope_roots``, then ``shape_on_slope``)."""
+    c, s, inv_s, inv_m = slope_roots(ux, uy, uz, dh_dx, dh_dy)
+    return shape_on_slope(ux, uy, uz, dh_dx, dh_dy, c, s, inv_s, inv_m, radius, half_width, torus, disc)
+
+
+@njit(inline="always", **FAST)
+def slope_roots(ux, uy, uz, dh_dx, dh_dy):
+    """For the unit axle u and the "down" d = (dh/dx, dh/dy, 1) / m of a surface
+    z = -h(x, y), m = sqrt(1 + |grad h|^2): c = u . d, s = |u x d|, 1 / s (0 where
+    s <= 1e-12: no tread direction) and 1 / m.
 
     m s = sqrt(m^2 - (u . (dh/dx, dh/dy, 1))^2), so 1 / m and 1 / s come from two square
     roots and one division, 1 / (m (m s)), where ``side_shape`` after normalizing d takes
@@ -51,11 +60,15 @@ def slope_shape(ux, uy, uz, dh_dx, dh_dy, radius, half_width, torus, disc):
     w = 1.0 / (m * select(lying, 1.0, ms))
     inv_m = select(lying, w, ms * w)
     inv_s = select(lying, 0.0, q * w)
+    return b * inv_m, ms * inv_m, inv_s, inv_m
+
+
+@njit(inline="always", **FAST)
+def shape_on_slope(ux, uy, uz, dh_dx, dh_dy, c, s, inv_s, inv_m, radius, half_width, torus, disc):
+    """``slope_shape`` from ``slope_roots``' c, s, 1 / s and 1 / m."""
     dx = dh_dx * inv_m
     dy = dh_dy * inv_m
     dz = inv_m
-    c = b * inv_m
-    s = ms * inv_m
     ox, oy, oz, extent = shape_point(ux, uy, uz, dx, dy, dz, c, s, inv_s, radius, half_width, torus, disc)
     return ox, oy, oz, extent, s * s, inv_s, inv_m
 
@@ -314,19 +327,37 @@ def shaped_contact(W, l, side_row, distance, nx, ny, nz, exists, vx, vy, vz, ox,
                    inv_s, listing_direction):
     """``surface_tire_contact`` for the tire's shape on the surface (``side_shape`` with
     d = -n) already found."""
-    ux = W[(side_row + SIDE.axle_x) * LANES + l]
-    uy = W[(side_row + SIDE.axle_y) * LANES + l]
-    uz = W[(side_row + SIDE.axle_z) * LANES + l]
+    tx, ty, tz, inv_t, arm_x, arm_y, arm_z = surface_frame(
+        W[(side_row + SIDE.axle_x) * LANES + l], W[(side_row + SIDE.axle_y) * LANES + l],
+        W[(side_row + SIDE.axle_z) * LANES + l], nx, ny, nz, ox, oy, oz, s_sq, inv_s,
+        W[DERIVED.rim_fraction * LANES + l])
+    return framed_contact(W, l, side_row, distance, nx, ny, nz, exists, vx, vy, vz, ox, oy, oz, extent,
+                          tx, ty, tz, inv_t, arm_x, arm_y, arm_z, listing_direction)
+
+
+@njit(inline="always", **FAST)
+def surface_frame(ux, uy, uz, nx, ny, nz, ox, oy, oz, s_sq, inv_s, rim_fraction):
+    """For a tire with the unit axle u whose shape o (in) on a surface with the unit
+    normal n is known (``side_shape``'s o, s^2 and 1 / s for d = -n): the tread's
+    direction t and 1 / |t| (``tread_direction``) and the rim stop's moment arm (in,
+    ``stop_arm``)."""
+    tx, ty, tz, inv_t = tread_direction(ux, uy, uz, nx, ny, nz, s_sq, inv_s)
+    arm_x, arm_y, arm_z, _ = stop_arm(ox, oy, oz, ux, uy, uz, nx, ny, nz, rim_fraction)
+    return tx, ty, tz, inv_t, arm_x, arm_y, arm_z
+
+
+@njit(inline="always", **FAST)
+def framed_contact(W, l, side_row, distance, nx, ny, nz, exists, vx, vy, vz, ox, oy, oz, extent, tx, ty,
+                   tz, inv_t, arm_x, arm_y, arm_z, listing_direction):
+    """``shaped_contact`` for the tire's frame on the surface (``surface_frame``) already found."""
     deflection = extent - distance
     deflection = select(exists, deflection, -1.0)
     rx = ox + deflection * nx
     ry = oy + deflection * ny
     rz = oz + deflection * nz
-    tx, ty, tz, inv_t = tread_direction(ux, uy, uz, nx, ny, nz, s_sq, inv_s)
     fx, fy, fz, f_stop, f_nor, in_contact = contact_force(W, l, side_row, vx, vy, vz, nx, ny, nz,
                                                           deflection, rx, ry, rz, extent, tx, ty, tz, inv_t,
                                                           listing_direction)
-    arm_x, arm_y, arm_z, _ = stop_arm(ox, oy, oz, ux, uy, uz, nx, ny, nz, W[DERIVED.rim_fraction * LANES + l])
     mx = (ry * fz - rz * fy) + f_stop * arm_x
     my = (rz * fx - rx * fz) + f_stop * arm_y
     mz = (rx * fy - ry * fx) + f_stop * arm_z
@@ -344,18 +375,73 @@ def plank_tire_contact(W, l, side_row, plank, hx, hy, hz, vx, vy, vz):
 
 
 @njit(inline="always", **FAST)
-def heightfield_tire_contact(W, l, side_row, hx, hy, hz, vx, vy, vz, inv_spacing, listing_direction):
-    """Force of the batch's heightfield on one tire whose cell is in rows
-    HEIGHTFIELD_CELL (``terrain.heightfield_cell``, ``heightfield_corners``), for the
-    grid's 1 / spacing (1/in): ``surface_tire_contact`` with the heightfield's tangent
-    plane below the hub (its normal and the tire's shape on it from ``slope_shape``);
-    zero unless the lane's ground is it (``listing_direction``: see ``contact_force``)."""
+def heightfield_tire_roots(W, l, side_row, inv_spacing):
+    """The heightfield's height and slopes below one tire's hub, whose cell is in rows
+    HEIGHTFIELD_CELL (``terrain.heightfield_cell``, ``heightfield_corners``), and the
+    tire's ``slope_roots`` there, into rows HEIGHTFIELD_SURFACE, for the grid's 1 / spacing
+    (1/in). A lane loop of its own: little depends on the roots within it, so a core
+    overlaps their latency across lanes; in the loop of the tire's shape and frame that
+    follows, whose every value waits on them, it did not (the loop ran at the pace of its
+    chain of dependencies, about 100 cycles per four lanes, on the AMD EPYC of 2026-12-17)."""
     h, dh_dx, dh_dy = heightfield_cell_slopes(W, l, inv_spacing)
-    ox, oy, oz, extent, s_sq, inv_s, inv_m = slope_shape(
-        W[(side_row + SIDE.axle_x) * LANES + l], W[(side_row + SIDE.axle_y) * LANES + l],
-        W[(side_row + SIDE.axle_z) * LANES + l], dh_dx, dh_dy, W[P.tire_radius_in * LANES + l],
+    c, s, inv_s, inv_m = slope_roots(W[(side_row + SIDE.axle_x) * LANES + l], W[(side_row + SIDE.axle_y) * LANES + l],
+                                     W[(side_row + SIDE.axle_z) * LANES + l], dh_dx, dh_dy)
+    W[HEIGHTFIELD_SURFACE.height_in * LANES + l] = h
+    W[HEIGHTFIELD_SURFACE.dh_dx * LANES + l] = dh_dx
+    W[HEIGHTFIELD_SURFACE.dh_dy * LANES + l] = dh_dy
+    W[HEIGHTFIELD_SURFACE.axle_cos * LANES + l] = c
+    W[HEIGHTFIELD_SURFACE.axle_sin * LANES + l] = s
+    W[HEIGHTFIELD_SURFACE.inv_axle_sin * LANES + l] = inv_s
+    W[HEIGHTFIELD_SURFACE.inv_slope_norm * LANES + l] = inv_m
+
+
+@njit(inline="always", **FAST)
+def heightfield_tire_surface(W, l, side_row, hz):
+    """The heightfield's tangent plane below one tire's hub, at height z = hz (in, global,
+    z down), and the tire's shape and frame on it (``shape_on_slope``, ``surface_frame``),
+    into rows HEIGHTFIELD_SURFACE, from ``heightfield_tire_roots``."""
+    S = HEIGHTFIELD_SURFACE
+    h, dh_dx, dh_dy = W[S.height_in * LANES + l], W[S.dh_dx * LANES + l], W[S.dh_dy * LANES + l]
+    inv_m = W[S.inv_slope_norm * LANES + l]
+    ux = W[(side_row + SIDE.axle_x) * LANES + l]
+    uy = W[(side_row + SIDE.axle_y) * LANES + l]
+    uz = W[(side_row + SIDE.axle_z) * LANES + l]
+    ox, oy, oz, extent, s_sq, inv_s, inv_m = shape_on_slope(
+        ux, uy, uz, dh_dx, dh_dy, W[S.axle_cos * LANES + l], W[S.axle_sin * LANES + l],
+        W[S.inv_axle_sin * LANES + l], inv_m, W[P.tire_radius_in * LANES + l],
         W[DERIVED.tire_half_width_in * LANES + l], W[DERIVED.torus * LANES + l] != 0.0,
         W[DERIVED.disc * LANES + l] != 0.0)
-    return shaped_contact(W, l, side_row, -(hz + h) * inv_m, -dh_dx * inv_m, -dh_dy * inv_m, -inv_m,
-                          W[DERIVED.heightfield * LANES + l] != 0.0, vx, vy, vz, ox, oy, oz, extent, s_sq,
-                          inv_s, listing_direction)
+    nx, ny, nz = -dh_dx * inv_m, -dh_dy * inv_m, -inv_m
+    tx, ty, tz, inv_t, arm_x, arm_y, arm_z = surface_frame(ux, uy, uz, nx, ny, nz, ox, oy, oz, s_sq, inv_s,
+                                                           W[DERIVED.rim_fraction * LANES + l])
+    W[HEIGHTFIELD_SURFACE.distance_in * LANES + l] = -(hz + h) * inv_m
+    W[HEIGHTFIELD_SURFACE.normal_x * LANES + l] = nx
+    W[HEIGHTFIELD_SURFACE.normal_y * LANES + l] = ny
+    W[HEIGHTFIELD_SURFACE.normal_z * LANES + l] = nz
+    W[HEIGHTFIELD_SURFACE.offset_x * LANES + l] = ox
+    W[HEIGHTFIELD_SURFACE.offset_y * LANES + l] = oy
+    W[HEIGHTFIELD_SURFACE.offset_z * LANES + l] = oz
+    W[HEIGHTFIELD_SURFACE.extent_in * LANES + l] = extent
+    W[HEIGHTFIELD_SURFACE.tread_x * LANES + l] = tx
+    W[HEIGHTFIELD_SURFACE.tread_y * LANES + l] = ty
+    W[HEIGHTFIELD_SURFACE.tread_z * LANES + l] = tz
+    W[HEIGHTFIELD_SURFACE.inv_tread * LANES + l] = inv_t
+    W[HEIGHTFIELD_SURFACE.stop_arm_x * LANES + l] = arm_x
+    W[HEIGHTFIELD_SURFACE.stop_arm_y * LANES + l] = arm_y
+    W[HEIGHTFIELD_SURFACE.stop_arm_z * LANES + l] = arm_z
+
+
+@njit(inline="always", **FAST)
+def heightfield_tire_contact(W, l, side_row, vx, vy, vz, listing_direction):
+    """Force of the batch's heightfield on one tire whose hub moves at v (in/s, global),
+    its tangent plane and frame in rows HEIGHTFIELD_SURFACE (``heightfield_tire_surface``):
+    ``framed_contact`` on that plane; zero unless the lane's ground is the heightfield
+    (``listing_direction``: see ``contact_force``)."""
+    S = HEIGHTFIELD_SURFACE
+    return framed_contact(
+        W, l, side_row, W[S.distance_in * LANES + l], W[S.normal_x * LANES + l], W[S.normal_y * LANES + l],
+        W[S.normal_z * LANES + l], W[DERIVED.heightfield * LANES + l] != 0.0, vx, vy, vz,
+        W[S.offset_x * LANES + l], W[S.offset_y * LANES + l], W[S.offset_z * LANES + l],
+        W[S.extent_in * LANES + l], W[S.tread_x * LANES + l], W[S.tread_y * LANES + l],
+        W[S.tread_z * LANES + l], W[S.inv_tread * LANES + l], W[S.stop_arm_x * LANES + l],
+        W[S.stop_arm_y * LANES + l], W[S.stop_arm_z * LANES + l], listing_direction)
