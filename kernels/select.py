@@ -69,3 +69,14 @@ def masked(typingctx, value, mask):
         bits = builder.and_(builder.bitcast(args[0], i64), context.cast(builder, args[1], sig.args[1], types.int64))
         return builder.bitcast(bits, ir.DoubleType())
     return types.float64(value, mask), codegen
+
+
+@intrinsic
+def bits_of(typingctx, value):
+    """The bits of a float64 as an int64 (a bitcast: no conversion)."""
+    if not (isinstance(value, types.Float) and value.bitwidth == 64):
+        return None
+
+    def codegen(context, builder, sig, args):
+        return builder.bitcast(args[0], ir.IntType(64))
+    return types.int64(value), codegen

@@ -19,7 +19,8 @@ from kernels.flags import FAST
 from kernels.integrators import euler_step
 from kernels.layout import LANES
 from kernels.models import VARIANTS
-from kernels.select import kept, masked, select
+from kernels.models.physical.terrain import _NODE_BIAS, _NODE_BIAS_BITS
+from kernels.select import bits_of, kept, masked, select
 
 
 @njit
@@ -93,6 +94,24 @@ def test_masked_is_the_value_under_a_full_mask_and_plus_zero_under_an_empty_one(
     assert np.array_equal(full.view(np.int64), values.view(np.int64))
     empty = _masked_each(values, np.zeros(values.size, np.int64))
     assert np.array_equal(empty.view(np.int64), np.zeros(values.size, np.int64))  # +0.0, NaN included
+
+
+@njit(**FAST)
+def _bits_each(values):
+    out = np.empty(values.size, np.int64)
+    for i in range(values.size):
+        out[i] = bits_of(values[i])
+    return out
+
+
+def test_bits_of_is_the_floats_bits_and_a_biased_node_holds_its_index_in_them():
+    """``bits_of`` is a bitcast (NaN and -0.0 included); the heightfield's corner lookup
+    reads a node's index from the bits of node + 2^52, which must be the node for every
+    whole node from 0 to past any grid's size (2^40)."""
+    values = np.array([1.5, -0.0, 0.0, -3e-310, 1e300, np.inf, np.nan, -2.0])
+    assert np.array_equal(_bits_each(values), values.view(np.int64))
+    nodes = np.concatenate([np.arange(0, 4096), np.random.default_rng(3).integers(0, 2**40, 4096)])
+    assert np.array_equal(_bits_each(nodes.astype(np.float64) + _NODE_BIAS) - _NODE_BIAS_BITS, nodes)
 
 
 _MASKED_STORE = re.compile(

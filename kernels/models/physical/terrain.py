@@ -17,7 +17,7 @@ from numba import njit
 
 from ...flags import FAST
 from ...layout import CONTROL, LANES
-from ...select import select
+from ...select import bits_of, select
 from ...trig import sin_cos
 from .layout import BLOCK, DERIVED, GRID_START, HEIGHTFIELD, HEIGHTFIELD_CELL, PLANK, PLANK_ROWS, PLANK_STRIDE
 
@@ -30,6 +30,12 @@ computes it where some lane is within this of touching, so that rounding in the 
 test cannot leave out a lane whose exact test touches (which would make that lane's row
 depend on the vehicles beside it). Far above the rounding of positions of up to 1e4 in
 (about 1e-12 in), far below any contact's depth that matters."""
+
+
+_NODE_BIAS = 4503599627370496.0
+"""2^52: a whole number n in [0, 2^52) plus it is a float whose low 52 bits are n."""
+_NODE_BIAS_BITS = 0x4330000000000000
+"""The bits of 2^52 as a float64."""
 
 
 @njit(inline="always", **FAST)
@@ -177,7 +183,7 @@ def heightfield_cell(W, l, x, y, n_x, n_y, x0, y0, inv_spacing):
     grid's header values (read once, outside the lane loops: a load at a fixed place in
     W inside them keeps LLVM from vectorizing them)."""
     node, fu, fv, inside_u, inside_v = grid_cell(x, y, n_x, n_y, x0, y0, inv_spacing)
-    W[HEIGHTFIELD_CELL.node * LANES + l] = node
+    W[HEIGHTFIELD_CELL.node * LANES + l] = node + _NODE_BIAS
     W[HEIGHTFIELD_CELL.fu * LANES + l] = fu
     W[HEIGHTFIELD_CELL.fv * LANES + l] = fv
     W[HEIGHTFIELD_CELL.inside_u * LANES + l] = select(inside_u, 1.0, 0.0)
@@ -188,15 +194,15 @@ def heightfield_cell(W, l, x, y, n_x, n_y, x0, y0, inv_spacing):
 def heightfield_corners(W):
     """The heights at the corners of every lane's cell (rows HEIGHTFIELD_CELL), read from
     the grid: the one lane loop with indexed loads, kept apart so it alone runs scalar."""
-    first = np.uint64(GRID_START + len(HEIGHTFIELD))
+    # the node's index from its float's bits: node + 2^52 holds it in its low bits
+    first = np.uint64(GRID_START + len(HEIGHTFIELD)) - np.uint64(_NODE_BIAS_BITS)
     n_x = np.uint64(W[GRID_START + HEIGHTFIELD.n_x])
     for l in range(LANES):
-        # unsigned: an index Numba need not wrap (a node is never negative)
-        node = first + np.uint64(W[HEIGHTFIELD_CELL.node * LANES + l])
+        node = first + np.uint64(bits_of(W[HEIGHTFIELD_CELL.node * LANES + l]))
         W[HEIGHTFIELD_CELL.h00 * LANES + l] = W[node]
-        W[HEIGHTFIELD_CELL.h10 * LANES + l] = W[node + 1]
+        W[HEIGHTFIELD_CELL.h10 * LANES + l] = W[node + np.uint64(1)]
         W[HEIGHTFIELD_CELL.h01 * LANES + l] = W[node + n_x]
-        W[HEIGHTFIELD_CELL.h11 * LANES + l] = W[node + n_x + 1]
+        W[HEIGHTFIELD_CELL.h11 * LANES + l] = W[node + n_x + np.uint64(1)]
 
 
 @njit(inline="always", **FAST)
