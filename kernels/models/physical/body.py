@@ -537,12 +537,21 @@ def heightfield_block(W, only):
             heightfield_tire_roots(W, l, row, inv_spacing)
         for l in range(LANES):
             heightfield_surface_of_tire(W, l, tire)
-        if listing_direction:
+        # each choice a constant of its own loop: a choice inside one compiles to a
+        # branch per store
+        if only:
+            if listing_direction:
+                for l in range(LANES):
+                    heightfield_on_tire(W, l, tire, True, True)
+            else:
+                for l in range(LANES):
+                    heightfield_on_tire(W, l, tire, True, False)
+        elif listing_direction:
             for l in range(LANES):
-                heightfield_on_tire(W, l, tire, only, True)
+                heightfield_on_tire(W, l, tire, False, True)
         else:
             for l in range(LANES):
-                heightfield_on_tire(W, l, tire, only, False)
+                heightfield_on_tire(W, l, tire, False, False)
     hull_near = False
     top = W[GRID_START + HEIGHTFIELD.max_height_in]
     for l in range(LANES):
