@@ -13,7 +13,7 @@ from numba import njit
 from kernels.layout import LANES, TIRES
 from kernels.models import variant
 from kernels.models.physical.layout import SIDE_ROWS
-from kernels.models.physical.tire import plank_tire_contact, side_shape, slope_shape, tire_contact
+from kernels.models.physical.tire import plank_tire_contact, shape_coefficients, side_shape, slope_shape, tire_contact
 from sweeper import Rollout, simulate, trajectory
 from sweeper.analysis.tilt_table import (
     compliant_tipping_angle_deg,
@@ -232,7 +232,7 @@ def test_a_tires_shape_on_a_slope_is_its_shape_along_the_slopes_normal(shape):
     amplified by at most 1 / s^2 = 500: 500 x 4 ulp = 4.4e-13, so 5e-13 of each value's
     scale (at least 1); observed 6e-14.
     A tire lying on its side along d gets no tread direction (1/s = 0) either way."""
-    torus, disc = shape == "torus", shape == "disc"
+    coefficients = shape_coefficients(4.0, 1.0, shape == "torus", shape == "disc")
     rng = np.random.default_rng(7)
     tested = 0
     for _ in range(500):
@@ -243,16 +243,16 @@ def test_a_tires_shape_on_a_slope_is_its_shape_along_the_slopes_normal(shape):
         d = np.array([dh_dx, dh_dy, 1.0]) / m
         if abs(u @ d) > 0.999:
             continue
-        expected = side_shape(*u, *d, 4.0, 1.0, torus, disc)
-        got = slope_shape(*u, dh_dx, dh_dy, 4.0, 1.0, torus, disc)
+        expected = side_shape(*u, *d, *coefficients)
+        got = slope_shape(*u, dh_dx, dh_dy, *coefficients)
         for name, want, have in zip(("ox", "oy", "oz", "extent", "s_sq", "inv_s"), expected, got):
             assert abs(have - want) <= 5e-13 * max(abs(want), 1.0), (name, want, have)
         assert abs(got[6] * m - 1.0) <= 5e-13
         tested += 1
     assert tested > 450
-    lying = slope_shape(0.0, 0.0, 1.0, 0.0, 0.0, 4.0, 1.0, torus, disc)
+    lying = slope_shape(0.0, 0.0, 1.0, 0.0, 0.0, *coefficients)
     assert lying[5] == 0.0 and lying[6] == 1.0
-    assert lying[:6] == side_shape(0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 4.0, 1.0, torus, disc)
+    assert lying[:6] == side_shape(0.0, 0.0, 1.0, 0.0, 0.0, 1.0, *coefficients)
 
 
 def test_a_heightfield_sampled_from_a_plane_is_the_plane():

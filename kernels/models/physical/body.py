@@ -151,10 +151,6 @@ def side_kinematics(W, l, side, a11, a12, a13, a21, a22, a23, a31, a32, a33, wgx
     """``kinematics`` for one side (0 left, 1 right), from A and the chassis's angular
     velocity in the global frame (rad/s); True if its tires lie on their side."""
     dx, dy, dz = W[DERIVED.down_x * LANES + l], W[DERIVED.down_y * LANES + l], W[DERIVED.down_z * LANES + l]
-    radius = W[P.tire_radius_in * LANES + l]
-    half_width = W[DERIVED.tire_half_width_in * LANES + l]
-    torus = W[DERIVED.torus * LANES + l] != 0.0
-    disc = W[DERIVED.disc * LANES + l] != 0.0
     threshold_sq = W[DERIVED.spin_threshold_sq * LANES + l]
     axle = P.left_axle_dir_x + 3 * side
     u0x, u0y, u0z = W[axle * LANES + l], W[(axle + 1) * LANES + l], W[(axle + 2) * LANES + l]
@@ -175,7 +171,9 @@ def side_kinematics(W, l, side, a11, a12, a13, a21, a22, a23, a31, a32, a33, wgx
     W[(row + SIDE.spinning) * LANES + l] = select(swx * swx + swy * swy + swz * swz > threshold_sq, 1.0, 0.0)
     if not plane:
         return False
-    ox, oy, oz, extent, s_sq, inv_s = side_shape(ux, uy, uz, dx, dy, dz, radius, half_width, torus, disc)
+    ox, oy, oz, extent, s_sq, inv_s = side_shape(ux, uy, uz, dx, dy, dz, W[DERIVED.shape_plane_in * LANES + l],
+                                                 W[DERIVED.shape_down_in * LANES + l],
+                                                 W[DERIVED.shape_axle_in * LANES + l])
     W[(row + SIDE.offset_x) * LANES + l] = ox
     W[(row + SIDE.offset_y) * LANES + l] = oy
     W[(row + SIDE.offset_z) * LANES + l] = oz

@@ -60,10 +60,9 @@ DERIVED = _rows.group("PhysicalDerived", (
     "inv_mass",
     "inv_vsat_trac", "inv_vsat_lat", "inv_vsat_rr",
     "spin_threshold_sq",
-    "tire_half_width_in",
     "rim_fraction",                               # rim_stop_deflection / tire radius
     "ground_normal", "unilateral", "rim_stop", "gyroscopic", "hull_contact",  # options, 0/1
-    "torus", "disc",                              # option_tire_shape (neither: the sphere)
+    "shape_plane_in", "shape_down_in", "shape_axle_in",  # option_tire_shape's (``tire.shape_coefficients``)
 ))
 
 BLOCK = _rows.group("PhysicalBlock", (

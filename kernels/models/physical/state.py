@@ -22,6 +22,7 @@ from .layout import (
 )
 from .parameters import N_PLANKS
 from .terrain import heightfield_sample
+from .tire import shape_coefficients
 
 N_PARAMS = len(PARAM_NAMES)
 _DEG = math.pi / 180.0
@@ -123,7 +124,6 @@ def _init_lane(W, l, params):
     W[DERIVED.inv_vsat_rr * LANES + l] = 1.0 / params[COLUMN.rolling_resistance_saturation_speed_ips]
     threshold = params[COLUMN.wheel_spin_threshold_rad_per_s]
     W[DERIVED.spin_threshold_sq * LANES + l] = threshold * threshold
-    W[DERIVED.tire_half_width_in * LANES + l] = 0.5 * params[COLUMN.tire_width_in]
     W[DERIVED.rim_fraction * LANES + l] = params[COLUMN.rim_stop_deflection_in] / params[COLUMN.tire_radius_in]
     W[DERIVED.ground_normal * LANES + l] = 1.0 if ground_normal else 0.0
     W[DERIVED.unilateral * LANES + l] = params[COLUMN.option_unilateral_tire]
@@ -131,8 +131,11 @@ def _init_lane(W, l, params):
     W[DERIVED.gyroscopic * LANES + l] = params[COLUMN.option_gyroscopic]
     W[DERIVED.hull_contact * LANES + l] = params[COLUMN.option_hull_contact]
     shape = params[COLUMN.option_tire_shape]
-    W[DERIVED.torus * LANES + l] = 1.0 if shape == 1.0 else 0.0
-    W[DERIVED.disc * LANES + l] = 1.0 if shape == 2.0 else 0.0
+    a, b, g = shape_coefficients(params[COLUMN.tire_radius_in], 0.5 * params[COLUMN.tire_width_in], shape == 1.0,
+                                 shape == 2.0)
+    W[DERIVED.shape_plane_in * LANES + l] = a
+    W[DERIVED.shape_down_in * LANES + l] = b
+    W[DERIVED.shape_axle_in * LANES + l] = g
     W[CONTROL.inv_gravity_s2_per_in * LANES + l] = 1.0 / params[COLUMN.gravity_ips2] if (
         params[COLUMN.gravity_ips2] > 0.0) else 0.0
 

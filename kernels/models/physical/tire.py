@@ -8,7 +8,7 @@ import math
 
 from numba import njit
 
-from ...flags import FAST
+from ...flags import EXACT, FAST
 from ...layout import LANES
 from ...select import select
 from ..thesis.tire import friction_forces
@@ -20,26 +20,27 @@ _TINY_SQ = 1e-24
 
 
 @njit(inline="always", **FAST)
-def side_shape(ux, uy, uz, dx, dy, dz, radius, half_width, torus, disc):
+def side_shape(ux, uy, uz, dx, dy, dz, a, b, g):
     """The undeformed lowest point of a side's tires from their hubs, o (in, global), and
-    the tire's extent below the hub E = o . d (in), for the unit axle (ux, uy, uz) and the
-    unit "down" (dx, dy, dz). Sphere unless torus or disc is 1. Also s^2 = 1 - (u . d)^2
-    and 1 / s (0 where s <= 1e-12): s = |u x d|, the length of the tread's direction."""
+    the tire's extent below the hub E = o . d (in), for the unit axle (ux, uy, uz), the
+    unit "down" (dx, dy, dz) and the tire shape's coefficients a, b, g (in,
+    ``shape_coefficients``). Also s^2 = 1 - (u . d)^2 and 1 / s (0 where s <= 1e-12):
+    s = |u x d|, the length of the tread's direction."""
     c = ux * dx + uy * dy + uz * dz
     s_sq = 1.0 - c * c
     s = math.sqrt(select(s_sq > 0.0, s_sq, 0.0))
     inv_s = select(s > 1e-12, 1.0 / s, 0.0)
-    ox, oy, oz, extent = shape_point(ux, uy, uz, dx, dy, dz, c, s, inv_s, radius, half_width, torus, disc)
+    ox, oy, oz, extent = shape_point(ux, uy, uz, dx, dy, dz, c, s, inv_s, a, b, g)
     return ox, oy, oz, extent, s_sq, inv_s
 
 
 @njit(inline="always", **FAST)
-def slope_shape(ux, uy, uz, dh_dx, dh_dy, radius, half_width, torus, disc):
+def slope_shape(ux, uy, uz, dh_dx, dh_dy, a, b, g):
     """``side_shape`` for the "down" of a surface z = -h(x, y) with slopes dh/dx, dh/dy:
     d = (dh/dx, dh/dy, 1) / m, m = sqrt(1 + |grad h|^2). Returns o, E, s^2, 1 / s as
     ``side_shape`` does, and 1 / m (``slope_roots``, then ``shape_on_slope``)."""
     c, s, inv_s, inv_m = slope_roots(ux, uy, uz, dh_dx, dh_dy)
-    return shape_on_slope(ux, uy, uz, dh_dx, dh_dy, c, s, inv_s, inv_m, radius, half_width, torus, disc)
+    return shape_on_slope(ux, uy, uz, dh_dx, dh_dy, c, s, inv_s, inv_m, a, b, g)
 
 
 @njit(inline="always", **FAST)
@@ -64,36 +65,40 @@ def slope_roots(ux, uy, uz, dh_dx, dh_dy):
 
 
 @njit(inline="always", **FAST)
-def shape_on_slope(ux, uy, uz, dh_dx, dh_dy, c, s, inv_s, inv_m, radius, half_width, torus, disc):
+def shape_on_slope(ux, uy, uz, dh_dx, dh_dy, c, s, inv_s, inv_m, a, b, g):
     """``slope_shape`` from ``slope_roots``' c, s, 1 / s and 1 / m."""
     dx = dh_dx * inv_m
     dy = dh_dy * inv_m
     dz = inv_m
-    ox, oy, oz, extent = shape_point(ux, uy, uz, dx, dy, dz, c, s, inv_s, radius, half_width, torus, disc)
+    ox, oy, oz, extent = shape_point(ux, uy, uz, dx, dy, dz, c, s, inv_s, a, b, g)
     return ox, oy, oz, extent, s * s, inv_s, inv_m
 
 
+@njit(inline="always", **EXACT)  # a lane's start computes them once
+def shape_coefficients(radius, half_width, torus, disc):
+    """The coefficients a, b, g (in) of a tire's shape (``shape_point``) for its radius R
+    and half width r (in): sphere (0, R, 0) unless torus, (R - r, r, 0), or disc, (R, 0, r)."""
+    if torus:
+        return radius - half_width, half_width, 0.0
+    if disc:
+        return radius, 0.0, half_width
+    return 0.0, radius, 0.0
+
+
 @njit(inline="always", **FAST)
-def shape_point(ux, uy, uz, dx, dy, dz, c, s, inv_s, radius, half_width, torus, disc):
-    """o and E of ``side_shape`` from c = u . d, s = |u x d| and 1 / s."""
-    ex = (dx - c * ux) * inv_s  # the wheel plane's down direction
+def shape_point(ux, uy, uz, dx, dy, dz, c, s, inv_s, a, b, g):
+    """o and E of ``side_shape`` from c = u . d, s = |u x d| and 1 / s: a tire's lowest
+    point from its hub is o = a e + b d + g sigma u, for the wheel plane's down direction
+    e = (d - c u) / s and sigma = sign(c) (a level disc: its tread's centre), and
+    E = o . d = a s + b + g |c|, for the shape's coefficients (``shape_coefficients``)."""
+    ex = (dx - c * ux) * inv_s
     ey = (dy - c * uy) * inv_s
     ez = (dz - c * uz) * inv_s
-    ring = radius - half_width
-    sigma = select(c > 0.0, 1.0, 0.0) - select(c < 0.0, 1.0, 0.0)  # a level disc: its tread's centre
-    # sphere R d; torus (R - r) e + r d; disc R e + r sigma u
-    ox = radius * dx
-    oy = radius * dy
-    oz = radius * dz
-    extent = radius
-    ox = select(torus, ring * ex + half_width * dx, ox)
-    oy = select(torus, ring * ey + half_width * dy, oy)
-    oz = select(torus, ring * ez + half_width * dz, oz)
-    extent = select(torus, ring * s + half_width, extent)
-    ox = select(disc, radius * ex + half_width * sigma * ux, ox)
-    oy = select(disc, radius * ey + half_width * sigma * uy, oy)
-    oz = select(disc, radius * ez + half_width * sigma * uz, oz)
-    extent = select(disc, radius * s + half_width * abs(c), extent)
+    g_sigma = select(c > 0.0, g, 0.0) - select(c < 0.0, g, 0.0)
+    ox = a * ex + b * dx + g_sigma * ux
+    oy = a * ey + b * dy + g_sigma * uy
+    oz = a * ez + b * dz + g_sigma * uz
+    extent = a * s + b + g * abs(c)
     return ox, oy, oz, extent
 
 
@@ -101,14 +106,11 @@ def shape_point(ux, uy, uz, dx, dy, dz, c, s, inv_s, radius, half_width, torus, 
 def stop_arm(ox, oy, oz, ux, uy, uz, nx, ny, nz, rim_fraction):
     """Moment (in) of a unit rim-stop force along the normal n, and its part along the
     axle u: the rim's contact point is C - rim_fraction o_t (o_t: o along the ground),
-    so the force f_stop n there is f_stop n at C plus f_stop (-rim_fraction o_t x n)."""
-    along_o = ox * nx + oy * ny + oz * nz
-    sx = -rim_fraction * (ox - along_o * nx)
-    sy = -rim_fraction * (oy - along_o * ny)
-    sz = -rim_fraction * (oz - along_o * nz)
-    mx = sy * nz - sz * ny
-    my = sz * nx - sx * nz
-    mz = sx * ny - sy * nx
+    so the force f_stop n there is f_stop n at C plus f_stop (-rim_fraction o_t x n),
+    and o_t x n = o x n (o's part along n is parallel to n)."""
+    mx = -rim_fraction * (oy * nz - oz * ny)
+    my = -rim_fraction * (oz * nx - ox * nz)
+    mz = -rim_fraction * (ox * ny - oy * nx)
     return mx, my, mz, ux * mx + uy * my + uz * mz
 
 
@@ -315,9 +317,8 @@ def surface_tire_contact(W, l, side_row, distance, nx, ny, nz, exists, vx, vy, v
     """
     ox, oy, oz, extent, s_sq, inv_s = side_shape(
         W[(side_row + SIDE.axle_x) * LANES + l], W[(side_row + SIDE.axle_y) * LANES + l],
-        W[(side_row + SIDE.axle_z) * LANES + l], -nx, -ny, -nz, W[P.tire_radius_in * LANES + l],
-        W[DERIVED.tire_half_width_in * LANES + l], W[DERIVED.torus * LANES + l] != 0.0,
-        W[DERIVED.disc * LANES + l] != 0.0)
+        W[(side_row + SIDE.axle_z) * LANES + l], -nx, -ny, -nz, W[DERIVED.shape_plane_in * LANES + l],
+        W[DERIVED.shape_down_in * LANES + l], W[DERIVED.shape_axle_in * LANES + l])
     return shaped_contact(W, l, side_row, distance, nx, ny, nz, exists, vx, vy, vz, ox, oy, oz, extent,
                           s_sq, inv_s, listing_direction)
 
@@ -379,10 +380,10 @@ def heightfield_tire_roots(W, l, side_row, inv_spacing):
     """The heightfield's height and slopes below one tire's hub, whose cell is in rows
     HEIGHTFIELD_CELL (``terrain.heightfield_cell``, ``heightfield_corners``), and the
     tire's ``slope_roots`` there, into rows HEIGHTFIELD_SURFACE, for the grid's 1 / spacing
-    (1/in). A lane loop of its own: little depends on the roots within it, so a core
-    overlaps their latency across lanes; in the loop of the tire's shape and frame that
-    follows, whose every value waits on them, it did not (the loop ran at the pace of its
-    chain of dependencies, about 100 cycles per four lanes, on the AMD EPYC of 2026-12-17)."""
+    (1/in). A lane loop of its own: little in it waits on the roots, so a core overlaps
+    their latency across lanes, where in one loop with the tire's shape and frame, whose
+    every value waits on them, it did not (that loop took 36 ns per four lanes, its
+    samples on the instructions waiting for the roots, on the AMD EPYC of 2026-12-17)."""
     h, dh_dx, dh_dy = heightfield_cell_slopes(W, l, inv_spacing)
     c, s, inv_s, inv_m = slope_roots(W[(side_row + SIDE.axle_x) * LANES + l], W[(side_row + SIDE.axle_y) * LANES + l],
                                      W[(side_row + SIDE.axle_z) * LANES + l], dh_dx, dh_dy)
@@ -408,9 +409,8 @@ def heightfield_tire_surface(W, l, side_row, hz):
     uz = W[(side_row + SIDE.axle_z) * LANES + l]
     ox, oy, oz, extent, s_sq, inv_s, inv_m = shape_on_slope(
         ux, uy, uz, dh_dx, dh_dy, W[S.axle_cos * LANES + l], W[S.axle_sin * LANES + l],
-        W[S.inv_axle_sin * LANES + l], inv_m, W[P.tire_radius_in * LANES + l],
-        W[DERIVED.tire_half_width_in * LANES + l], W[DERIVED.torus * LANES + l] != 0.0,
-        W[DERIVED.disc * LANES + l] != 0.0)
+        W[S.inv_axle_sin * LANES + l], inv_m, W[DERIVED.shape_plane_in * LANES + l],
+        W[DERIVED.shape_down_in * LANES + l], W[DERIVED.shape_axle_in * LANES + l])
     nx, ny, nz = -dh_dx * inv_m, -dh_dy * inv_m, -inv_m
     tx, ty, tz, inv_t, arm_x, arm_y, arm_z = surface_frame(ux, uy, uz, nx, ny, nz, ox, oy, oz, s_sq, inv_s,
                                                            W[DERIVED.rim_fraction * LANES + l])
