@@ -4,6 +4,7 @@ planes, a tilt table, a step climb, planks, torque drive, and bad input.
 Every bound is stated with the reason for its size. Units: in, lbm, lbf, s, deg.
 """
 
+import hashlib
 import math
 
 import numpy as np
@@ -14,7 +15,7 @@ from kernels.layout import LANES, TIRES
 from kernels.models import variant
 from kernels.models.physical.layout import SIDE_ROWS
 from kernels.models.physical.tire import plank_tire_contact, shape_coefficients, side_shape, slope_shape, tire_contact
-from sweeper import Rollout, simulate, trajectory
+from sweeper import Rollout, pack, simulate, trajectory
 from sweeper.analysis.tilt_table import (
     compliant_tipping_angle_deg,
     rigid_tipping_angle_deg,
@@ -384,6 +385,28 @@ def test_rollouts_on_two_heightfields_run_in_their_own_batches():
     for i in range(2):
         assert together["final_y_in"].iloc[i] == alone[i]["final_y_in"].iloc[0]
     assert together["final_y_in"].iloc[0] != together["final_y_in"].iloc[1]
+
+
+def test_a_heightfield_is_gridded_and_hashed_once_however_many_rollouts_drive_on_it(monkeypatch):
+    """Packing hashes each rollout's terrain to find the batch's heightfield: with the
+    grid and its SHA-256 made anew each time, 512 rollouts on a 551 x 601 grid took 7.5 s
+    to pack (0.07 s made once). A heightfield cannot be changed after it is made (its
+    placement is read-only, and a change to the grid it hands out does not reach it)."""
+    field = _plane_heightfield(3.0, 8.0)
+    made, hashed = [], []
+    kernel_grid, sha256 = Heightfield._kernel_grid, hashlib.sha256
+    monkeypatch.setattr(Heightfield, "_kernel_grid", lambda self: made.append(1) or kernel_grid(self))
+    monkeypatch.setattr(hashlib, "sha256", lambda data: hashed.append(1) or sha256(data))
+    terrain = Terrain("heightfield", heightfield=field)
+    packed = pack([Rollout("jturn", 0.5 + 0.01 * i, {}, model="physical", terrain=terrain) for i in range(50)],
+                  0.001)
+    assert len(made) == 1 and len(hashed) == 1
+    digest = field.digest()
+    grid = packed.terrain_grid()
+    grid[:] = 0.0
+    assert field.digest() == digest and field.grid()[-1] == field.heights_in[-1, -1]
+    with pytest.raises(AttributeError):
+        field.spacing_in = 1.0
 
 
 # ---- torque drive ------------------------------------------------------------------------

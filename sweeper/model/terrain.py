@@ -56,7 +56,8 @@ class Heightfield:
     ``heights_in[j, i]`` is the height at x = x0_in + i spacing_in, y = y0_in + j
     spacing_in (rows along y, columns along x; at least 2 x 2 nodes). Beyond the grid
     the ground keeps its edge's heights. Two heightfields are equal when their grids
-    and spacings are.
+    and spacings are. A heightfield does not change once made (its heights are read-only,
+    its placement read-only properties), so its kernel grid and digest are computed once.
     """
 
     def __init__(self, heights_in, spacing_in, x0_in=0.0, y0_in=0.0, source="array"):
@@ -75,11 +76,17 @@ class Heightfield:
         if not spacing_in > 0:
             raise ValueError(f"heightfield 'spacing_in' must be > 0 in, got {spacing_in!r}{where}")
         heights.setflags(write=False)
-        self.heights_in = heights
-        self.spacing_in = float(spacing_in)
-        self.x0_in = float(x0_in)
-        self.y0_in = float(y0_in)
-        self.source = source
+        self._heights_in = heights
+        self._placement = (float(spacing_in), float(x0_in), float(y0_in))
+        self._source = source
+        self._grid = None
+        self._digest = None
+
+    heights_in = property(lambda self: self._heights_in, doc="heights (in, up), rows along y")
+    spacing_in = property(lambda self: self._placement[0], doc="node spacing (in)")
+    x0_in = property(lambda self: self._placement[1], doc="x of the first node (in)")
+    y0_in = property(lambda self: self._placement[2], doc="y of the first node (in)")
+    source = property(lambda self: self._source, doc="where the heights came from")
 
     @classmethod
     def from_file(cls, path):
@@ -116,7 +123,15 @@ class Heightfield:
         return cls(h.reshape(ys.size, xs.size), float(spacing), float(xs[0]), float(ys[0]), str(path))
 
     def grid(self):
-        """The heightfield as the kernel takes it (``HEIGHTFIELD`` header, then the heights)."""
+        """The heightfield as the kernel takes it (``HEIGHTFIELD`` header, then the heights):
+        a copy of the one computed the first time."""
+        if self._grid is None:
+            grid = self._kernel_grid()
+            grid.setflags(write=False)
+            self._grid = grid
+        return self._grid.copy()
+
+    def _kernel_grid(self):
         n_y, n_x = self.heights_in.shape
         header = np.zeros(len(HEIGHTFIELD))
         header[HEIGHTFIELD.n_x] = n_x
@@ -144,8 +159,11 @@ class Heightfield:
     def digest(self):
         """SHA-256 of the grid and its placement: the heightfield's identity (without the
         values the kernel derives from them, so it is the same as before they were added)."""
-        grid = np.delete(self.grid(), HEIGHTFIELD.tread_axle_z_limit)
-        return hashlib.sha256(grid.tobytes()).hexdigest()
+        if self._digest is None:
+            self.grid()
+            grid = np.delete(self._grid, HEIGHTFIELD.tread_axle_z_limit)
+            self._digest = hashlib.sha256(grid.tobytes()).hexdigest()
+        return self._digest
 
     def __eq__(self, other):
         return isinstance(other, Heightfield) and self.digest() == other.digest()
