@@ -318,6 +318,18 @@ def heightfield_on_tire(W, l, tire, only, listing_direction):
 
 
 @_kernel(inline="always", **FAST)
+def heightfield_forces_on_tire(W, tire, only, listing_direction):
+    """``heightfield_on_tire`` in every lane, for ``only`` given as a constant, and with
+    ``listing_direction`` made one."""
+    if listing_direction:
+        for l in range(LANES):
+            heightfield_on_tire(W, l, tire, only, True)
+    else:
+        for l in range(LANES):
+            heightfield_on_tire(W, l, tire, only, False)
+
+
+@_kernel(inline="always", **FAST)
 def written_or_added(W, at, value, only):
     """W[at] = value with ``only``, W[at] += value without."""
     W[at] = select(only, value, W[at] + value)
@@ -538,18 +550,9 @@ def heightfield_block(W, only):
         # each choice a constant of its own loop: a choice inside one compiles to a
         # branch per store
         if only:
-            if listing_direction:
-                for l in range(LANES):
-                    heightfield_on_tire(W, l, tire, True, True)
-            else:
-                for l in range(LANES):
-                    heightfield_on_tire(W, l, tire, True, False)
-        elif listing_direction:
-            for l in range(LANES):
-                heightfield_on_tire(W, l, tire, False, True)
+            heightfield_forces_on_tire(W, tire, True, listing_direction)
         else:
-            for l in range(LANES):
-                heightfield_on_tire(W, l, tire, False, False)
+            heightfield_forces_on_tire(W, tire, False, listing_direction)
     hull_near = False
     top = W[GRID_START + HEIGHTFIELD.max_height_in]
     for l in range(LANES):
