@@ -13,7 +13,16 @@ from numba import njit
 
 from kernels.layout import LANES, TIRES
 from kernels.models import variant
-from kernels.models.physical.layout import SIDE_ROWS
+from kernels.models.physical.layout import (
+    CORNER_ROWS,
+    CORNERS,
+    CORNERS_STRIDE,
+    HEIGHTFIELD,
+    HEIGHTFIELD_CELL,
+    N_ROWS,
+    SIDE_ROWS,
+)
+from kernels.models.physical.terrain import _NODE_BIAS, heightfield_corners
 from kernels.models.physical.tire import plank_tire_contact, shape_coefficients, side_shape, slope_shape, tire_contact
 from sweeper import Rollout, pack, simulate, trajectory
 from sweeper.analysis.tilt_table import (
@@ -222,6 +231,51 @@ def _plane_heightfield(grade_deg, cross_deg):
     x, y = np.meshgrid(xs, ys)
     heights = x * math.tan(math.radians(grade_deg)) + y * math.tan(math.radians(cross_deg))
     return Heightfield(heights, 2.0, xs[0], ys[0])
+
+
+@njit
+def _corners_of_slot(W, slot):
+    heightfield_corners(W, slot)
+
+
+def test_a_corner_slot_reads_the_grid_in_the_lanes_whose_cell_changed_and_only_there():
+    """A tire's (or hull corner's) slot keeps the corner heights of the cell it read them
+    for, and reads the grid again only in a lane whose cell is another: each lane's
+    heights are its cell's corners in the grid (row by row along y), a fresh slot (zeros)
+    reads even node 0, and after the grid is changed under it (which no run does: a
+    batch's grid is fixed) the lanes whose cell stayed keep the heights they held, the
+    others get the changed grid's."""
+    n_x, n_y = 7, 5
+    rng = np.random.default_rng(3)
+    grid = rng.normal(size=n_x * n_y)
+    start = N_ROWS * LANES
+    W = np.zeros(start + len(HEIGHTFIELD) + grid.size)
+    W[start + HEIGHTFIELD.n_x], W[start + HEIGHTFIELD.n_y] = n_x, n_y
+    W[start + len(HEIGHTFIELD):] = grid
+    slot = 4
+    row = CORNER_ROWS + CORNERS_STRIDE * slot
+
+    def expect(lanes, nodes, heights):
+        for l in lanes:
+            node = nodes[l]
+            corners = [heights[node], heights[node + 1], heights[node + n_x], heights[node + n_x + 1]]
+            held = [W[(row + k) * LANES + l] for k in (CORNERS.h00, CORNERS.h10, CORNERS.h01, CORNERS.h11)]
+            assert held == corners, (l, node)
+
+    nodes = rng.integers(0, (n_y - 1) * n_x - 1, size=LANES)
+    nodes[0] = 0
+    W[HEIGHTFIELD_CELL.node * LANES:(HEIGHTFIELD_CELL.node + 1) * LANES] = nodes + _NODE_BIAS
+    _corners_of_slot(W, slot)
+    expect(range(LANES), nodes, grid)
+
+    changed = grid + 100.0
+    W[start + len(HEIGHTFIELD):] = changed
+    moved = nodes.copy()
+    moved[::2] = (nodes[::2] + 1) % ((n_y - 1) * n_x - 1)
+    W[HEIGHTFIELD_CELL.node * LANES:(HEIGHTFIELD_CELL.node + 1) * LANES] = moved + _NODE_BIAS
+    _corners_of_slot(W, slot)
+    expect(range(0, LANES, 2), moved, changed)
+    expect(range(1, LANES, 2), nodes, grid)
 
 
 @pytest.mark.parametrize("shape", ["sphere", "torus", "disc"])

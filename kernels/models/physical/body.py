@@ -41,6 +41,7 @@ from .layout import (
     HEIGHTFIELD,
     HUB_FROM_G,
     HULL,
+    HULL_CORNER_SLOT,
     PLANK,
     PLANK_ROWS,
     PLANK_STRIDE,
@@ -541,10 +542,10 @@ def heightfield_block(W, only):
         for l in range(LANES):
             _, _, _, hx, hy, _, _, _, _ = hub_motion(W, l, tire)
             heightfield_cell(W, l, hx, hy, n_x, n_y, x0, y0, inv_spacing)
-        heightfield_corners(W)
+        heightfield_corners(W, tire)
         row = SIDE_ROWS + SIDE_STRIDE * (tire // 3)
         for l in range(LANES):
-            heightfield_tire_roots(W, l, row, inv_spacing)
+            heightfield_tire_roots(W, l, row, inv_spacing, tire)
         for l in range(LANES):
             heightfield_surface_of_tire(W, l, tire)
         # each choice a constant of its own loop: a choice inside one compiles to a
@@ -567,10 +568,10 @@ def heightfield_block(W, only):
                 rx, ry, _ = corner_from_g(W, l, k)
                 heightfield_cell(W, l, W[Y.x_in * LANES + l] + rx, W[Y.y_in * LANES + l] + ry, n_x, n_y,
                                  x0, y0, inv_spacing)
-            heightfield_corners(W)
+            heightfield_corners(W, HULL_CORNER_SLOT + k)
             inside = False
             for l in range(LANES):
-                inside |= heightfield_corner_inside(W, l, W[Y.z_in * LANES + l])
+                inside |= heightfield_corner_inside(W, l, k, W[Y.z_in * LANES + l])
             if inside:
                 for l in range(LANES):
                     heightfield_corner_forces(W, l, k, W[Y.z_in * LANES + l], W[XD * LANES + l],

@@ -13,7 +13,7 @@ from numba import njit
 from ...flags import FAST
 from ...layout import LANES
 from ...select import select
-from .layout import ATTITUDE, ATTITUDE_RATE, CORNER_FROM_G, DERIVED, HULL, HULL_CORNER, P
+from .layout import ATTITUDE, ATTITUDE_RATE, CORNER_FROM_G, DERIVED, HULL, HULL_CORNER, HULL_CORNER_SLOT, P
 from .terrain import (
     GATE_MARGIN_IN,
     heightfield_cell_distance,
@@ -144,21 +144,23 @@ def hull_meets_heightfield(W, l):
 
 
 @njit(inline="always", **FAST)
-def heightfield_corner_inside(W, l, gz):
-    """True if lane l's hull corner in rows HULL_CORNER, its cell below in rows
-    HEIGHTFIELD_CELL, is below the heightfield there or within ``GATE_MARGIN_IN`` of it,
-    for G at height z = gz (in, global, z down), and the lane's hull meets the
-    heightfield (the tangent plane's distance has the same sign)."""
-    depth = gz + W[HULL_CORNER.from_g_z * LANES + l] + heightfield_cell_height(W, l)
+def heightfield_corner_inside(W, l, k, gz):
+    """True if lane l's hull corner k, in rows HULL_CORNER (its cell below in rows
+    HEIGHTFIELD_CELL, the cell's corners in the corner's slot), is below the heightfield
+    there or within ``GATE_MARGIN_IN`` of it, for G at height z = gz (in, global, z
+    down), and the lane's hull meets the heightfield (the tangent plane's distance has
+    the same sign)."""
+    depth = gz + W[HULL_CORNER.from_g_z * LANES + l] + heightfield_cell_height(W, l, HULL_CORNER_SLOT + k)
     return hull_meets_heightfield(W, l) & (depth > -GATE_MARGIN_IN)
 
 
 @njit(inline="always", **FAST)
 def heightfield_corner_forces(W, l, k, gz, vx, vy, vz, inv_spacing):
     """Add hull corner k's force (lbf) and moment about G (in*lbf) on the heightfield, the
-    corner in rows HULL_CORNER and its cell below in rows HEIGHTFIELD_CELL, to rows HULL,
-    global, for G at height z = gz (in, global, z down) moving at (vx, vy, vz) (in/s),
-    global, and the grid's 1 / spacing (1/in)."""
+    corner in rows HULL_CORNER (its cell below in rows HEIGHTFIELD_CELL, the cell's
+    corners in the corner's slot), to rows HULL, global, for G at height z = gz (in,
+    global, z down) moving at (vx, vy, vz) (in/s), global, and the grid's 1 / spacing
+    (1/in)."""
     sx = W[(CORNER_FROM_G + 3 * k) * LANES + l]
     sy = W[(CORNER_FROM_G + 3 * k + 1) * LANES + l]
     sz = W[(CORNER_FROM_G + 3 * k + 2) * LANES + l]
@@ -171,7 +173,7 @@ def heightfield_corner_forces(W, l, k, gz, vx, vy, vz, inv_spacing):
                 + W[ATTITUDE_RATE.d23 * LANES + l] * sz)
     cvz = vz + (W[ATTITUDE_RATE.d31 * LANES + l] * sx + W[ATTITUDE_RATE.d32 * LANES + l] * sy
                 + W[ATTITUDE_RATE.d33 * LANES + l] * sz)
-    distance, nx, ny, nz = heightfield_cell_distance(W, l, gz + rz, inv_spacing)
+    distance, nx, ny, nz = heightfield_cell_distance(W, l, gz + rz, inv_spacing, HULL_CORNER_SLOT + k)
     depth = -distance
     fx, fy, fz = corner_force(depth, nx, ny, nz, cvx, cvy, cvz, W[P.hull_stiffness_lbf_per_in * LANES + l],
                               W[P.hull_damping_lbf_s_per_in * LANES + l], W[DERIVED.hull_mu * LANES + l],

@@ -125,11 +125,19 @@ TIRE_OUTPUT = namedtuple("PhysicalTireOutput", (
 TIRE_STRIDE = len(TIRE_OUTPUT)
 TIRE_ROWS = _rows.span(len(TIRES) * TIRE_STRIDE)
 
-HEIGHTFIELD_CELL = _rows.group("HeightfieldCell", (
-    "node", "fu", "fv", "inside_u", "inside_v", "h00", "h10", "h01", "h11"))
-"""The heightfield cell below one tire's hub (a tire at a time): its first node's index,
-the hub's fractions across it, whether it is inside the grid along x and y, and the
-heights at its corners (in)."""
+HEIGHTFIELD_CELL = _rows.group("HeightfieldCell", ("node", "fu", "fv", "inside_u", "inside_v"))
+"""The heightfield cell below one tire's hub or hull corner (one at a time): its first
+node's index (plus 2^52, ``terrain.heightfield_cell``), the point's fractions across
+it, whether it is inside the grid along x and y."""
+
+CORNERS = namedtuple("HeightfieldCornerRows", ("node", "h00", "h10", "h01", "h11"))(*range(5))
+"""Offsets within one slot of heightfield corner rows (slot k's start at
+``CORNER_ROWS + CORNERS_STRIDE * k``): the cell (its HEIGHTFIELD_CELL.node) whose corner
+heights (in) the slot holds, 0 (no cell) before the first."""
+CORNERS_STRIDE = len(CORNERS)
+HULL_CORNER_SLOT = len(TIRES)
+"""The corner slot of hull corner 0 (corner k's: ``HULL_CORNER_SLOT + k``); tire t's is t."""
+CORNER_ROWS = _rows.span((len(TIRES) + 8) * CORNERS_STRIDE)
 
 HEIGHTFIELD_SURFACE = _rows.group("HeightfieldSurface", (
     "height_in", "dh_dx", "dh_dy",       # the heightfield's height (in, up) and slopes below the hub

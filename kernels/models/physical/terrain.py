@@ -19,7 +19,19 @@ from ...flags import FAST
 from ...layout import CONTROL, LANES
 from ...select import bits_of, select
 from ...trig import sin_cos
-from .layout import BLOCK, DERIVED, GRID_START, HEIGHTFIELD, HEIGHTFIELD_CELL, PLANK, PLANK_ROWS, PLANK_STRIDE
+from .layout import (
+    BLOCK,
+    CORNER_ROWS,
+    CORNERS,
+    CORNERS_STRIDE,
+    DERIVED,
+    GRID_START,
+    HEIGHTFIELD,
+    HEIGHTFIELD_CELL,
+    PLANK,
+    PLANK_ROWS,
+    PLANK_STRIDE,
+)
 
 _TINY = 1e-12
 """A distance (in) below which a box's outer distance counts as 0 (the point is on or in it)."""
@@ -191,45 +203,57 @@ def heightfield_cell(W, l, x, y, n_x, n_y, x0, y0, inv_spacing):
 
 
 @njit(inline="always", **FAST)
-def heightfield_corners(W):
-    """The heights at the corners of every lane's cell (rows HEIGHTFIELD_CELL), read from
-    the grid: the one lane loop with indexed loads, kept apart so it alone runs scalar."""
+def heightfield_corners(W, slot):
+    """The heights at the corners of every lane's cell (rows HEIGHTFIELD_CELL) into corner
+    slot ``slot`` (rows CORNER_ROWS: a tire's, or a hull corner's), read from the grid only
+    in lanes whose cell is not the one the slot holds: a tire stays in a cell for many
+    derivatives (on a 2 in grid at 100 in/s, 20 steps of 1 ms), and a cell's heights are
+    the grid's, whichever lane or step read them last (the work array starts at 0, which
+    is no node + 2^52). The one lane loop with indexed loads, kept apart so it alone runs
+    scalar; reading only on a change took the benchmark's heightfield batch from 496-505
+    to 484-496 ns per rk4 step (alternating runs, AMD EPYC, 2026-12-17), the same bits."""
     # the node's index from its float's bits: node + 2^52 holds it in its low bits
     first = np.uint64(GRID_START + len(HEIGHTFIELD)) - np.uint64(_NODE_BIAS_BITS)
     n_x = np.uint64(W[GRID_START + HEIGHTFIELD.n_x])
+    row = CORNER_ROWS + CORNERS_STRIDE * slot
     for l in range(LANES):
-        node = first + np.uint64(bits_of(W[HEIGHTFIELD_CELL.node * LANES + l]))
-        W[HEIGHTFIELD_CELL.h00 * LANES + l] = W[node]
-        W[HEIGHTFIELD_CELL.h10 * LANES + l] = W[node + np.uint64(1)]
-        W[HEIGHTFIELD_CELL.h01 * LANES + l] = W[node + n_x]
-        W[HEIGHTFIELD_CELL.h11 * LANES + l] = W[node + n_x + np.uint64(1)]
+        cell = W[HEIGHTFIELD_CELL.node * LANES + l]
+        if cell != W[(row + CORNERS.node) * LANES + l]:
+            node = first + np.uint64(bits_of(cell))
+            W[(row + CORNERS.h00) * LANES + l] = W[node]
+            W[(row + CORNERS.h10) * LANES + l] = W[node + np.uint64(1)]
+            W[(row + CORNERS.h01) * LANES + l] = W[node + n_x]
+            W[(row + CORNERS.h11) * LANES + l] = W[node + n_x + np.uint64(1)]
+            W[(row + CORNERS.node) * LANES + l] = cell
 
 
 @njit(inline="always", **FAST)
-def heightfield_cell_height(W, l):
-    """Height (in, up) of the heightfield at the point whose cell is in rows HEIGHTFIELD_CELL."""
-    h, _, _ = heightfield_cell_slopes(W, l, 1.0)  # the height does not depend on the spacing
+def heightfield_cell_height(W, l, slot):
+    """Height (in, up) of the heightfield at the point whose cell is in rows
+    HEIGHTFIELD_CELL, its corners in corner slot ``slot``."""
+    h, _, _ = heightfield_cell_slopes(W, l, 1.0, slot)  # the height does not depend on the spacing
     return h
 
 
 @njit(inline="always", **FAST)
-def heightfield_cell_slopes(W, l, inv_spacing):
+def heightfield_cell_slopes(W, l, inv_spacing, slot):
     """Height (in, up) of the heightfield at the point whose cell is in rows
-    HEIGHTFIELD_CELL and its slopes dh/dx, dh/dy (0 along an axis the point is beyond
-    the grid on), for the grid's 1 / spacing (1/in)."""
+    HEIGHTFIELD_CELL, its corners in corner slot ``slot``, and its slopes dh/dx, dh/dy
+    (0 along an axis the point is beyond the grid on), for the grid's 1 / spacing (1/in)."""
+    row = CORNER_ROWS + CORNERS_STRIDE * slot
     return bilinear(W[HEIGHTFIELD_CELL.fu * LANES + l], W[HEIGHTFIELD_CELL.fv * LANES + l],
-                    W[HEIGHTFIELD_CELL.h00 * LANES + l], W[HEIGHTFIELD_CELL.h10 * LANES + l],
-                    W[HEIGHTFIELD_CELL.h01 * LANES + l], W[HEIGHTFIELD_CELL.h11 * LANES + l],
+                    W[(row + CORNERS.h00) * LANES + l], W[(row + CORNERS.h10) * LANES + l],
+                    W[(row + CORNERS.h01) * LANES + l], W[(row + CORNERS.h11) * LANES + l],
                     W[HEIGHTFIELD_CELL.inside_u * LANES + l] != 0.0,
                     W[HEIGHTFIELD_CELL.inside_v * LANES + l] != 0.0, inv_spacing)
 
 
 @njit(inline="always", **FAST)
-def heightfield_cell_distance(W, l, pz, inv_spacing):
-    """Distance (in) of the point whose cell is in rows HEIGHTFIELD_CELL, at height
-    z = pz (in, global, z down), from the heightfield's tangent plane straight below it
-    (negative below), and that plane's upward unit normal (global), for the grid's
-    1 / spacing (1/in)."""
-    h, dh_dx, dh_dy = heightfield_cell_slopes(W, l, inv_spacing)
+def heightfield_cell_distance(W, l, pz, inv_spacing, slot):
+    """Distance (in) of the point whose cell is in rows HEIGHTFIELD_CELL, its corners in
+    corner slot ``slot``, at height z = pz (in, global, z down), from the heightfield's
+    tangent plane straight below it (negative below), and that plane's upward unit normal
+    (global), for the grid's 1 / spacing (1/in)."""
+    h, dh_dx, dh_dy = heightfield_cell_slopes(W, l, inv_spacing, slot)
     inv = 1.0 / math.sqrt(1.0 + dh_dx * dh_dx + dh_dy * dh_dy)
     return -(pz + h) * inv, -dh_dx * inv, -dh_dy * inv, -inv

@@ -376,15 +376,16 @@ def plank_tire_contact(W, l, side_row, plank, hx, hy, hz, vx, vy, vz):
 
 
 @njit(inline="always", **FAST)
-def heightfield_tire_roots(W, l, side_row, inv_spacing):
-    """The heightfield's height and slopes below one tire's hub, whose cell is in rows
-    HEIGHTFIELD_CELL (``terrain.heightfield_cell``, ``heightfield_corners``), and the
-    tire's ``slope_roots`` there, into rows HEIGHTFIELD_SURFACE, for the grid's 1 / spacing
-    (1/in). A lane loop of its own: little in it waits on the roots, so a core overlaps
-    their latency across lanes, where in one loop with the tire's shape and frame, whose
-    every value waits on them, it did not (that loop took 36 ns per four lanes, its
-    samples on the instructions waiting for the roots, on the AMD EPYC of 2026-12-17)."""
-    h, dh_dx, dh_dy = heightfield_cell_slopes(W, l, inv_spacing)
+def heightfield_tire_roots(W, l, side_row, inv_spacing, tire):
+    """The heightfield's height and slopes below tire ``tire``'s hub, whose cell is in rows
+    HEIGHTFIELD_CELL and its corners in the tire's corner slot (``terrain.heightfield_cell``,
+    ``heightfield_corners``), and the tire's ``slope_roots`` there, into rows
+    HEIGHTFIELD_SURFACE, for the grid's 1 / spacing (1/in). A lane loop of its own: little
+    in it waits on the roots, so a core overlaps their latency across lanes, where in one
+    loop with the tire's shape and frame, whose every value waits on them, it did not
+    (that loop took 36 ns per four lanes, its samples on the instructions waiting for the
+    roots, on the AMD EPYC of 2026-12-17)."""
+    h, dh_dx, dh_dy = heightfield_cell_slopes(W, l, inv_spacing, tire)
     c, s, inv_s, inv_m = slope_roots(W[(side_row + SIDE.axle_x) * LANES + l], W[(side_row + SIDE.axle_y) * LANES + l],
                                      W[(side_row + SIDE.axle_z) * LANES + l], dh_dx, dh_dy)
     W[HEIGHTFIELD_SURFACE.height_in * LANES + l] = h
