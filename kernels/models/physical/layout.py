@@ -146,12 +146,11 @@ HEIGHTFIELD_SURFACE = _rows.group("HeightfieldSurface", (
     "normal_x", "normal_y", "normal_z",  # that plane's upward unit normal, global
     "offset_x", "offset_y", "offset_z",  # o: the tire's undeformed lowest point on it from the hub, in
     "extent_in",                         # E = -o . n
-    "tread_x", "tread_y", "tread_z",     # t = u x n
-    "inv_tread",                         # 1 / |t|, 0 for a tire on its side
-    "stop_arm_x", "stop_arm_y", "stop_arm_z",  # moment of a unit rim-stop force (``tire.stop_arm``)
+    "inv_tread",                         # 1 / |t| for the tread's t = u x n, 0 for a tire on its side
 ))
-"""The heightfield's tangent plane below one tire's hub and the tire's shape and frame on
-it (a tire at a time, from its cell in rows HEIGHTFIELD_CELL), for its contact."""
+"""The heightfield's tangent plane below one tire's hub and the tire's shape on it (a
+tire at a time, from its cell in rows HEIGHTFIELD_CELL and its corner slot), for its
+contact."""
 
 HULL_CORNER = _rows.group("HullCorner", ("from_g_x", "from_g_y", "from_g_z"))
 """The hull corner whose heightfield contact is being computed (a corner at a time):

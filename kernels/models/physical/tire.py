@@ -400,8 +400,9 @@ def heightfield_tire_roots(W, l, side_row, inv_spacing, tire):
 @njit(inline="always", **FAST)
 def heightfield_tire_surface(W, l, side_row, hz):
     """The heightfield's tangent plane below one tire's hub, at height z = hz (in, global,
-    z down), and the tire's shape and frame on it (``shape_on_slope``, ``surface_frame``),
-    into rows HEIGHTFIELD_SURFACE, from ``heightfield_tire_roots``."""
+    z down), the tire's shape on it (``shape_on_slope``) and 1 / |t| of its tread's
+    direction t (``tread_direction``), into rows HEIGHTFIELD_SURFACE, from
+    ``heightfield_tire_roots``."""
     S = HEIGHTFIELD_SURFACE
     h, dh_dx, dh_dy = W[S.height_in * LANES + l], W[S.dh_dx * LANES + l], W[S.dh_dy * LANES + l]
     inv_m = W[S.inv_slope_norm * LANES + l]
@@ -413,8 +414,7 @@ def heightfield_tire_surface(W, l, side_row, hz):
         W[S.inv_axle_sin * LANES + l], inv_m, W[DERIVED.shape_plane_in * LANES + l],
         W[DERIVED.shape_down_in * LANES + l], W[DERIVED.shape_axle_in * LANES + l])
     nx, ny, nz = -dh_dx * inv_m, -dh_dy * inv_m, -inv_m
-    tx, ty, tz, inv_t, arm_x, arm_y, arm_z = surface_frame(ux, uy, uz, nx, ny, nz, ox, oy, oz, s_sq, inv_s,
-                                                           W[DERIVED.rim_fraction * LANES + l])
+    _, _, _, inv_t = tread_direction(ux, uy, uz, nx, ny, nz, s_sq, inv_s)
     W[HEIGHTFIELD_SURFACE.distance_in * LANES + l] = -(hz + h) * inv_m
     W[HEIGHTFIELD_SURFACE.normal_x * LANES + l] = nx
     W[HEIGHTFIELD_SURFACE.normal_y * LANES + l] = ny
@@ -423,26 +423,27 @@ def heightfield_tire_surface(W, l, side_row, hz):
     W[HEIGHTFIELD_SURFACE.offset_y * LANES + l] = oy
     W[HEIGHTFIELD_SURFACE.offset_z * LANES + l] = oz
     W[HEIGHTFIELD_SURFACE.extent_in * LANES + l] = extent
-    W[HEIGHTFIELD_SURFACE.tread_x * LANES + l] = tx
-    W[HEIGHTFIELD_SURFACE.tread_y * LANES + l] = ty
-    W[HEIGHTFIELD_SURFACE.tread_z * LANES + l] = tz
     W[HEIGHTFIELD_SURFACE.inv_tread * LANES + l] = inv_t
-    W[HEIGHTFIELD_SURFACE.stop_arm_x * LANES + l] = arm_x
-    W[HEIGHTFIELD_SURFACE.stop_arm_y * LANES + l] = arm_y
-    W[HEIGHTFIELD_SURFACE.stop_arm_z * LANES + l] = arm_z
 
 
 @njit(inline="always", **FAST)
 def heightfield_tire_contact(W, l, side_row, vx, vy, vz, listing_direction):
     """Force of the batch's heightfield on one tire whose hub moves at v (in/s, global),
-    its tangent plane and frame in rows HEIGHTFIELD_SURFACE (``heightfield_tire_surface``):
+    its tangent plane and shape in rows HEIGHTFIELD_SURFACE (``heightfield_tire_surface``):
     ``framed_contact`` on that plane; zero unless the lane's ground is the heightfield
     (``listing_direction``: see ``contact_force``)."""
     S = HEIGHTFIELD_SURFACE
+    nx, ny, nz = W[S.normal_x * LANES + l], W[S.normal_y * LANES + l], W[S.normal_z * LANES + l]
+    ox, oy, oz = W[S.offset_x * LANES + l], W[S.offset_y * LANES + l], W[S.offset_z * LANES + l]
+    ux = W[(side_row + SIDE.axle_x) * LANES + l]
+    uy = W[(side_row + SIDE.axle_y) * LANES + l]
+    uz = W[(side_row + SIDE.axle_z) * LANES + l]
+    # the tread's direction and the rim stop's arm taken here from n and o, where the
+    # surface's loop stored them before (6 rows): 487-488 -> 482 ns per rk4 step of the
+    # benchmark's heightfield batch, alternating runs on the AMD EPYC of 2026-12-17
+    tx, ty, tz, _ = tread_direction(ux, uy, uz, nx, ny, nz, 1.0, 1.0)  # its 1 / |t| is the surface's
+    arm_x, arm_y, arm_z, _ = stop_arm(ox, oy, oz, ux, uy, uz, nx, ny, nz, W[DERIVED.rim_fraction * LANES + l])
     return framed_contact(
-        W, l, side_row, W[S.distance_in * LANES + l], W[S.normal_x * LANES + l], W[S.normal_y * LANES + l],
-        W[S.normal_z * LANES + l], W[DERIVED.heightfield * LANES + l] != 0.0, vx, vy, vz,
-        W[S.offset_x * LANES + l], W[S.offset_y * LANES + l], W[S.offset_z * LANES + l],
-        W[S.extent_in * LANES + l], W[S.tread_x * LANES + l], W[S.tread_y * LANES + l],
-        W[S.tread_z * LANES + l], W[S.inv_tread * LANES + l], W[S.stop_arm_x * LANES + l],
-        W[S.stop_arm_y * LANES + l], W[S.stop_arm_z * LANES + l], listing_direction)
+        W, l, side_row, W[S.distance_in * LANES + l], nx, ny, nz, W[DERIVED.heightfield * LANES + l] != 0.0,
+        vx, vy, vz, ox, oy, oz, W[S.extent_in * LANES + l], tx, ty, tz, W[S.inv_tread * LANES + l], arm_x,
+        arm_y, arm_z, listing_direction)
