@@ -17,9 +17,9 @@ from kernels.models.physical.layout import (
     CORNER_ROWS,
     CORNERS,
     CORNERS_STRIDE,
+    GRID_START,
     HEIGHTFIELD,
     HEIGHTFIELD_CELL,
-    N_ROWS,
     SIDE_ROWS,
 )
 from kernels.models.physical.terrain import _NODE_BIAS, heightfield_corners
@@ -248,7 +248,7 @@ def test_a_corner_slot_reads_the_grid_in_the_lanes_whose_cell_changed_and_only_t
     n_x, n_y = 7, 5
     rng = np.random.default_rng(3)
     grid = rng.normal(size=n_x * n_y)
-    start = N_ROWS * LANES
+    start = GRID_START
     W = np.zeros(start + len(HEIGHTFIELD) + grid.size)
     W[start + HEIGHTFIELD.n_x], W[start + HEIGHTFIELD.n_y] = n_x, n_y
     W[start + len(HEIGHTFIELD):] = grid
