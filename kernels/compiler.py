@@ -13,18 +13,25 @@ the machine code the same.
 
 ``remembered_compile_work``, around the driver's compile, types each operator on
 scalars and each integer index into an array once per argument types instead of at
-each of its thousands of uses, and turns an inlined callee into untyped IR once
-instead of at each place it is inlined (the same IR and signatures, a shorter cold
-start).
+each of its thousands of uses (in typing and again in lowering), takes the type of a
+builtin such as ``operator.getitem`` once, turns an inlined callee into untyped IR
+once instead of at each place it is inlined, copies that IR once per place instead of
+once per block, and formats Numba's error messages (thousands of failed typing
+attempts) without terminal colours: the same IR, signatures and machine code, a
+shorter cold start.
 """
 
+import copy
 import operator
 import threading
+import types as pytypes
 from contextlib import contextmanager
 
-from numba.core import inline_closurecall, ir, typeinfer, types, utils
+import numpy as np
+from numba.core import compiler_machinery, errors, inline_closurecall, ir, typeinfer, types, utils
 from numba.core.compiler import CompilerBase, DefaultPassBuilder
 from numba.core.compiler_machinery import FunctionPass, register_pass
+from numba.core.typing import typeof as typeof_module
 from numba.core.typing.context import BaseContext
 from numba.core.untyped_passes import InlineInlinables
 
@@ -158,6 +165,29 @@ def _setitem_key(context, target, index, value):
     return None
 
 
+_CALL_TYPE = object()
+"""Tags ``BaseFunction.get_call_type``'s memo keys apart from ``resolve_call``'s."""
+
+
+def _call_type_key(function_type, context, args, kws):
+    """``BaseFunction.get_call_type``'s memo key and context: as ``_call_key``'s, and a
+    scalar stored at an integer index of an array. Lowering asks for these again, at
+    each operator, index and store of a kernel, through every template of the operator
+    (None: not remembered)."""
+    if kws or not isinstance(function_type, types.Function):
+        return None
+    key = (context, function_type, _CALL_TYPE, *args)
+    if function_type.typing_key in _OPERATORS and all(isinstance(a, _SCALAR) for a in args):
+        return key, context
+    if not (len(args) >= 2 and isinstance(args[0], types.Array) and isinstance(args[1], types.Integer)):
+        return None
+    if function_type.typing_key is operator.getitem and len(args) == 2:
+        return key, context
+    if function_type.typing_key is operator.setitem and len(args) == 3 and isinstance(args[2], _SCALAR):
+        return key, context
+    return None
+
+
 _memo_lock = threading.Lock()
 _memo_depth = 0
 _memo = {}
@@ -213,14 +243,99 @@ def _inlining_remembered(method):
         callee_ir = _memo.get(key)
         if callee_ir is None:
             callee_ir = _memo[key] = self.run_untyped_passes(function)
-        return self.inline_ir(caller_ir, block, i, callee_ir, function.__code__.co_freevars,
-                              arg_typs=arg_typs)
+        inline_closurecall.copy = _CalleeBlockCopier()
+        try:
+            return self.inline_ir(caller_ir, block, i, callee_ir, function.__code__.co_freevars,
+                                  arg_typs=arg_typs)
+        finally:
+            inline_closurecall.copy = copy
     return inline_function
+
+
+class _CalleeBlockCopier:
+    """Stands for the ``copy`` module in ``inline_closurecall`` while one callee is
+    inlined. ``inline_ir`` deep-copies the callee's IR a block at a time, so each block's
+    copy copies the callee's whole variable scope again (blocks x variables), and then
+    copies that copy once more, unchanged, for a caller that wants the callee's IR
+    before the inlining changed it (``InlineInlinables`` drops it). Here the blocks of
+    one IR share one copy of their scope, as the original's do, and the second copy is
+    the first's blocks themselves. The inlined IR is the same, with the same names."""
+
+    def __init__(self):
+        self._memos = {}
+        self._copied_scopes = set()
+
+    def deepcopy(self, value, memo=None):
+        if memo is not None or not isinstance(value, ir.Block):
+            return copy.deepcopy(value, memo)
+        if id(value.scope) in self._copied_scopes:
+            return value
+        block = copy.deepcopy(value, self._memos.setdefault(id(value.scope), {}))
+        self._copied_scopes.add(id(block.scope))
+        return block
+
+
+_CONSTANT_CALLABLES = (pytypes.BuiltinFunctionType, type, np.ufunc)
+
+
+_VALUE_TYPE = object()
+"""Tags ``resolve_value_type``'s memo keys."""
+
+
+def _value_type_key(context, value):
+    """``BaseContext.resolve_value_type``'s memo key: a builtin function (an operator,
+    ``min``, ``range``), a class or a NumPy ufunc, whose type is the same at each of its
+    uses. Typing and lowering ask for ``operator.getitem``'s and the other operators'
+    types at each use, and Numba first tries ``typeof``, which fails for a builtin with
+    a formatted error (None: not remembered)."""
+    if not isinstance(value, _CONSTANT_CALLABLES):
+        return None
+    try:
+        hash(value)
+    except TypeError:  # a class whose metaclass makes it unhashable
+        return None
+    return context, _VALUE_TYPE, value
+
+
+def _value_remembering(method):
+    """``resolve_value_type``, answering a value whose key it has seen from the memo."""
+    def remembered(context, value):
+        key = _value_type_key(context, value)
+        if key is None:
+            return method(context, value)
+        known = _memo.get(key)
+        if known is None:
+            known = _memo[key] = method(context, value)
+        return known
+    return remembered
+
+
+class _PlainColours(errors._DummyColorScheme):
+    """Numba's error messages without terminal colours. Where colorama is installed,
+    Numba colours every message it formats, including those of the thousands of
+    typing attempts a compile makes and drops, and each colouring wraps and unwraps
+    the standard streams."""
+
+    def code(self, msg):
+        return msg
+
+    errmsg = filename = indicate = highlight = reset = code
+
+
+_PLAIN_COLOURS = _PlainColours()
+_COLOUR_SCHEMES = ((errors, "_termcolor_inst"), *((module, "_termcolor") for module in (
+    ir, typeinfer, compiler_machinery, typeof_module, types.functions)))
+"""Where Numba holds the colour scheme it formats messages with: ``errors.termcolor()``'s
+instance, and the modules that took it at import."""
 
 
 _REMEMBERED = ((typeinfer.TypeInferer, "resolve_call", lambda method: _remembering(method, _call_key)),
                (BaseContext, "resolve_setitem", lambda method: _remembering(method, _setitem_key)),
-               (inline_closurecall.InlineWorker, "inline_function", _inlining_remembered))
+               (types.functions.BaseFunction, "get_call_type",
+                lambda method: _remembering(method, _call_type_key)),
+               (BaseContext, "resolve_value_type", _value_remembering),
+               (inline_closurecall.InlineWorker, "inline_function", _inlining_remembered),
+               *((module, name, lambda numbas: _PLAIN_COLOURS) for module, name in _COLOUR_SCHEMES))
 """The methods replaced while compile work is remembered, each with the function that
 makes its replacement from Numba's method."""
 
@@ -232,10 +347,14 @@ def remembered_compile_work():
     again at each of the thousands of places a kernel uses them (a signature of these
     depends on the argument types alone), and runs a callee a kernel inlines through
     the untyped passes once, not at each place it is inlined. The `thesis` variant's
-    compile makes about 4,600 such typing calls of about 300 distinct kinds (typing
-    each anew took about 1.5 s of an 11 s cold start) and inlines about 50 callees of 25
-    functions (about 0.7 s). Nested or concurrent uses share one memo, dropped when
-    the last ends, so an overload registered after it is seen by the next compile."""
+    compile makes about 5,200 such typing calls of about 300 distinct kinds (typing
+    each anew took about 1.5 s of an 11 s cold start), lowering asks about 2,300 more
+    of about 300 kinds, it takes the type of some 40 builtins 8,100 times, and it
+    inlines about 50 callees of 25 functions. Inlining copies a callee's blocks with one
+    copy of their variable scope (Numba's copies the scope with each block), and Numba's
+    messages are formatted without terminal colours (``_PlainColours``). Nested or
+    concurrent uses share one memo, dropped when the last ends, so an overload
+    registered after it is seen by the next compile."""
     global _memo_depth
     with _memo_lock:
         if _memo_depth == 0:

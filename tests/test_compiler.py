@@ -16,7 +16,8 @@ from collections import namedtuple
 import numpy as np
 import pytest
 from numba import njit, types
-from numba.core import typeinfer
+from numba.core import errors, ir, typeinfer
+from numba.core.compiler import Flags
 from numba.core.inline_closurecall import InlineWorker
 from numba.core.registry import cpu_target
 from numba.core.typing.context import BaseContext
@@ -127,6 +128,8 @@ def test_remembered_typing_types_a_function_as_numba_does():
 def test_numbas_typing_is_back_when_the_last_remembered_typing_ends():
     resolve_call, resolve_setitem = typeinfer.TypeInferer.resolve_call, BaseContext.resolve_setitem
     inline_function = InlineWorker.inline_function
+    get_call_type, resolve_value_type = types.Function.get_call_type, BaseContext.resolve_value_type
+    colours = [getattr(module, name) for module, name in compiler._COLOUR_SCHEMES]
     with remembered_compile_work():
         with remembered_compile_work():
             njit(_mixed_operators)(np.zeros(64), 5, True)
@@ -135,6 +138,9 @@ def test_numbas_typing_is_back_when_the_last_remembered_typing_ends():
     assert typeinfer.TypeInferer.resolve_call is resolve_call
     assert BaseContext.resolve_setitem is resolve_setitem
     assert InlineWorker.inline_function is inline_function
+    assert types.Function.get_call_type is get_call_type
+    assert BaseContext.resolve_value_type is resolve_value_type
+    assert [getattr(module, name) for module, name in compiler._COLOUR_SCHEMES] == colours
     assert not compiler._memo
     with pytest.raises(ZeroDivisionError), remembered_compile_work():
         njit(_non_integers)(np.zeros(64), 0)  # STRIDE // 0 raises
@@ -185,3 +191,95 @@ def test_a_callee_inlined_from_remembered_ir_computes_what_numbas_inlining_compu
         assert ("untyped IR", _weighted.py_func) in compiler._memo  # inlined from the memo
         assert ("untyped IR", _spread.py_func) in compiler._memo
     assert got == expected
+    assert _typed_ir(remembered) == _typed_ir(numba_own)  # the same code, the same names
+
+
+def test_each_inlined_callee_is_copied_by_the_block_copier(monkeypatch):
+    used = []
+
+    class Counting(compiler._CalleeBlockCopier):
+        def deepcopy(self, value, memo=None):
+            used.append(type(value))
+            return super().deepcopy(value, memo)
+
+    monkeypatch.setattr(compiler, "_CalleeBlockCopier", Counting)
+    with remembered_compile_work():
+        njit(**FAST)(_inlines_two_callees_twice)(np.zeros(16 * LANES), 1)
+    # four places inlined, each copying its callee's blocks (_weighted has a loop, so
+    # several) twice
+    assert used.count(ir.Block) >= 4 * 2 * 2
+
+
+def _callee_blocks():
+    worker = InlineWorker(cpu_target.typing_context, cpu_target.target_context, {},
+                          KernelCompiler, Flags())
+    return worker.run_untyped_passes(_weighted).blocks
+
+
+def test_the_block_copier_copies_a_callees_blocks_with_one_copy_of_their_scope():
+    blocks = _callee_blocks()
+    assert len(blocks) >= 3 and len({id(block.scope) for block in blocks.values()}) == 1
+    copier = compiler._CalleeBlockCopier()
+    copied = {label: copier.deepcopy(block) for label, block in blocks.items()}
+    (scope,) = {id(block.scope) for block in copied.values()}
+    assert scope != id(next(iter(blocks.values())).scope)
+    for label, block in blocks.items():
+        assert copied[label] is not block and copied[label] == block
+        assert all(var.scope is copied[label].scope for stmt in copied[label].body
+                   for var in stmt.list_vars())
+    # the unchanged copy inline_ir makes of its own copy, which its caller drops
+    assert all(copier.deepcopy(block) is block for block in copied.values())
+    assert copier.deepcopy([1, [2]]) == [1, [2]]  # anything else: copy.deepcopy
+
+
+def test_remembered_lowering_types_an_operator_index_and_store_as_numba_does():
+    # lowering asks each operator, index and store for its signature again
+    context = cpu_target.typing_context
+    context.refresh()
+    array = types.float64[::1]
+    cases = [(operator.mul, (types.float64, types.int64)), (operator.lt, (types.int64, types.int64)),
+             (operator.getitem, (array, types.int64)),
+             (operator.setitem, (array, types.int64, types.float64))]
+    expected = [context.resolve_value_type(op).get_call_type(context, args, {}) for op, args in cases]
+    with remembered_compile_work():
+        for (op, args), signature in zip(cases, expected):
+            function_type = context.resolve_value_type(op)
+            first = function_type.get_call_type(context, args, {})
+            assert first == signature
+            implementation = function_type._impl_keys[first.args]
+            function_type._impl_keys[first.args] = "another call's"
+            assert function_type.get_call_type(context, args, {}) is first  # remembered
+            assert function_type._impl_keys[first.args] == implementation
+        assert sum(1 for key in compiler._memo if compiler._CALL_TYPE in key) == len(cases)
+
+
+def test_remembered_value_types_are_numbas_and_other_values_are_typed_each_time():
+    context = cpu_target.typing_context
+    values = [operator.getitem, min, range, np.float64, np.sqrt]
+    expected = [context.resolve_value_type(value) for value in values]
+    array = np.zeros(3)
+    with remembered_compile_work():
+        assert [context.resolve_value_type(value) for value in values] == expected
+        assert [context.resolve_value_type(value) for value in values] == expected
+        assert sum(1 for key in compiler._memo if compiler._VALUE_TYPE in key) == len(values)
+        assert context.resolve_value_type(array) == types.float64[::1]  # an array: not remembered
+        assert sum(1 for key in compiler._memo if compiler._VALUE_TYPE in key) == len(values)
+
+
+def _unknown_attribute(x):
+    return x.no_such_attribute
+
+
+_NOT_A_NUMBA_VALUE = object()
+
+
+def _untyped_global(x):
+    return x + _NOT_A_NUMBA_VALUE
+
+
+@pytest.mark.parametrize("function, named", [(_unknown_attribute, "no_such_attribute"),
+                                              (_untyped_global, "_NOT_A_NUMBA_VALUE")])
+def test_numbas_errors_raised_while_compile_work_is_remembered_carry_no_terminal_colours(function, named):
+    with remembered_compile_work(), pytest.raises(errors.TypingError) as raised:
+        njit(function)(1.0)
+    assert named in str(raised.value) and "\x1b[" not in str(raised.value)
