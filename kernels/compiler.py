@@ -13,12 +13,12 @@ the machine code the same.
 
 ``remembered_compile_work``, around the driver's compile, types each operator on
 scalars and each integer index into an array once per argument types instead of at
-each of its thousands of uses (in typing and again in lowering), takes the type of a
-builtin such as ``operator.getitem`` once, turns an inlined callee into untyped IR
-once instead of at each place it is inlined, copies that IR once per place instead of
-once per block, and formats Numba's error messages (thousands of failed typing
-attempts) without terminal colours: the same IR, signatures and machine code, a
-shorter cold start.
+each of its thousands of uses (in typing and again in lowering), tries ``typeof`` on a
+builtin such as ``operator.getitem`` once (it fails, with a formatted error, at each
+use), turns an inlined callee into untyped IR once instead of at each place it is
+inlined, copies that IR once per place instead of once per block, and formats Numba's
+error messages (thousands of failed typing attempts) without terminal colours: the
+same IR, signatures and machine code, a shorter cold start.
 """
 
 import copy
@@ -33,6 +33,7 @@ from numba.core.compiler import CompilerBase, DefaultPassBuilder
 from numba.core.compiler_machinery import FunctionPass, register_pass
 from numba.core.typing import typeof as typeof_module
 from numba.core.typing.context import BaseContext
+from numba.core.typing.typeof import Purpose, typeof
 from numba.core.untyped_passes import InlineInlinables
 
 _FOLDABLE = (operator.add, operator.sub, operator.mul, operator.floordiv)
@@ -197,6 +198,15 @@ _UNRECORDED = object()
 """A signature typing recorded no implementation for (not remembered)."""
 
 
+def _remember(key, value):
+    """``value``, stored under ``key`` while compile work is remembered (a call under
+    way when the last remembering ends stores nothing for the next to find)."""
+    with _memo_lock:
+        if _memo_depth > 0:
+            _memo[key] = value
+    return value
+
+
 def _function_type(context, fnty):
     """The ``types.Function`` whose templates type a call of fnty (an operator's type, or
     the operator itself)."""
@@ -224,7 +234,7 @@ def _remembering(method, key_of):
             function_type = _function_type(context, key[1])
             implementation = function_type._impl_keys.get(signature.args, _UNRECORDED)
             if implementation is not _UNRECORDED:
-                _memo[key] = signature, function_type, implementation
+                _remember(key, (signature, function_type, implementation))
         return signature
     return remembered
 
@@ -242,13 +252,16 @@ def _inlining_remembered(method):
         key = ("untyped IR", function)
         callee_ir = _memo.get(key)
         if callee_ir is None:
-            callee_ir = _memo[key] = self.run_untyped_passes(function)
+            callee_ir = _remember(key, self.run_untyped_passes(function))
         inline_closurecall.copy = _CalleeBlockCopier()
         try:
-            return self.inline_ir(caller_ir, block, i, callee_ir, function.__code__.co_freevars,
-                                  arg_typs=arg_typs)
+            _, callee_blocks, var_dict, new_blocks = self.inline_ir(
+                caller_ir, block, i, callee_ir, function.__code__.co_freevars, arg_typs=arg_typs)
         finally:
             inline_closurecall.copy = copy
+        # no unchanged copy of the callee's IR was made (``_CalleeBlockCopier``): None in
+        # its place, where Numba's caller, ``InlineInlinables``, drops it
+        return None, callee_blocks, var_dict, new_blocks
     return inline_function
 
 
@@ -259,7 +272,9 @@ class _CalleeBlockCopier:
     copies that copy once more, unchanged, for a caller that wants the callee's IR
     before the inlining changed it (``InlineInlinables`` drops it). Here the blocks of
     one IR share one copy of their scope, as the original's do, and the second copy is
-    the first's blocks themselves. The inlined IR is the same, with the same names."""
+    the first's blocks themselves, which the inlining then changes (so the patched
+    ``inline_function`` returns None for that copy). The inlined IR is the same, with
+    the same names."""
 
     def __init__(self):
         self._memos = {}
@@ -278,35 +293,42 @@ class _CalleeBlockCopier:
 _CONSTANT_CALLABLES = (pytypes.BuiltinFunctionType, type, np.ufunc)
 
 
-_VALUE_TYPE = object()
-"""Tags ``resolve_value_type``'s memo keys."""
+_TYPEOF_FAILS = object()
+"""Tags ``resolve_value_type``'s memo keys: ``typeof`` fails for the value."""
 
 
 def _value_type_key(context, value):
     """``BaseContext.resolve_value_type``'s memo key: a builtin function (an operator,
-    ``min``, ``range``), a class or a NumPy ufunc, whose type is the same at each of its
-    uses. Typing and lowering ask for ``operator.getitem``'s and the other operators'
-    types at each use, and Numba first tries ``typeof``, which fails for a builtin with
-    a formatted error (None: not remembered)."""
+    ``min``, ``range``), a class or a NumPy ufunc. Typing and lowering ask for
+    ``operator.getitem``'s and the other operators' types at each use, and Numba first
+    tries ``typeof``, which fails for a builtin with a formatted error, the same at each
+    use (None: not remembered)."""
     if not isinstance(value, _CONSTANT_CALLABLES):
         return None
     try:
         hash(value)
     except TypeError:  # a class whose metaclass makes it unhashable
         return None
-    return context, _VALUE_TYPE, value
+    return context, _TYPEOF_FAILS, value
 
 
 def _value_remembering(method):
-    """``resolve_value_type``, answering a value whose key it has seen from the memo."""
+    """``resolve_value_type``, not trying ``typeof`` again on a value it has seen it fail
+    for. The type Numba gives such a value (its global type) is looked up each time:
+    an overload registered while compile work is remembered changes it."""
     def remembered(context, value):
         key = _value_type_key(context, value)
-        if key is None:
-            return method(context, value)
-        known = _memo.get(key)
-        if known is None:
-            known = _memo[key] = method(context, value)
-        return known
+        if key is not None:
+            if key in _memo:
+                global_type = context._get_global_type(value)
+                if global_type is not None:
+                    return global_type
+            else:
+                try:
+                    typeof(value, Purpose.constant)
+                except ValueError:
+                    _remember(key, True)
+        return method(context, value)
     return remembered
 
 
@@ -349,12 +371,14 @@ def remembered_compile_work():
     the untyped passes once, not at each place it is inlined. The `thesis` variant's
     compile makes about 5,200 such typing calls of about 300 distinct kinds (typing
     each anew took about 1.5 s of an 11 s cold start), lowering asks about 2,300 more
-    of about 300 kinds, it takes the type of some 40 builtins 8,100 times, and it
-    inlines about 50 callees of 25 functions. Inlining copies a callee's blocks with one
-    copy of their variable scope (Numba's copies the scope with each block), and Numba's
-    messages are formatted without terminal colours (``_PlainColours``). Nested or
-    concurrent uses share one memo, dropped when the last ends, so an overload
-    registered after it is seen by the next compile."""
+    of about 300 kinds, it asks the type of some 40 builtins 8,100 times (``typeof``
+    fails for each, and is tried once per builtin here), and it inlines about 50
+    callees of 25 functions. Inlining copies a callee's blocks with one copy of their
+    variable scope (Numba's copies the scope with each block), and Numba's messages are
+    formatted without terminal colours (``_PlainColours``). Nested or concurrent uses
+    share one memo, dropped when the last ends. An overload registered meanwhile is
+    seen by the next compile: the memo's keys hold the operator's function type, which
+    an overload replaces, and a builtin's type is looked up at each ask."""
     global _memo_depth
     with _memo_lock:
         if _memo_depth == 0:

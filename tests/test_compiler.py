@@ -21,6 +21,7 @@ from numba.core.compiler import Flags
 from numba.core.inline_closurecall import InlineWorker
 from numba.core.registry import cpu_target
 from numba.core.typing.context import BaseContext
+from numba.extending import overload
 
 from kernels import compiler
 from kernels.compiler import KernelCompiler, remembered_compile_work
@@ -142,6 +143,8 @@ def test_numbas_typing_is_back_when_the_last_remembered_typing_ends():
     assert BaseContext.resolve_value_type is resolve_value_type
     assert [getattr(module, name) for module, name in compiler._COLOUR_SCHEMES] == colours
     assert not compiler._memo
+    compiler._remember(("a typing call under way when the remembering ended",), None)
+    assert not compiler._memo  # stores nothing for the next remembering to find
     with pytest.raises(ZeroDivisionError), remembered_compile_work():
         njit(_non_integers)(np.zeros(64), 0)  # STRIDE // 0 raises
     assert typeinfer.TypeInferer.resolve_call is resolve_call
@@ -237,7 +240,9 @@ def test_remembered_lowering_types_an_operator_index_and_store_as_numba_does():
     context = cpu_target.typing_context
     context.refresh()
     array = types.float64[::1]
-    cases = [(operator.mul, (types.float64, types.int64)), (operator.lt, (types.int64, types.int64)),
+    # one operator on two argument types: a key without them would answer one with the other's
+    cases = [(operator.mul, (types.float64, types.int64)), (operator.mul, (types.int64, types.int64)),
+             (operator.lt, (types.int64, types.int64)),
              (operator.getitem, (array, types.int64)),
              (operator.setitem, (array, types.int64, types.float64))]
     expected = [context.resolve_value_type(op).get_call_type(context, args, {}) for op, args in cases]
@@ -253,17 +258,50 @@ def test_remembered_lowering_types_an_operator_index_and_store_as_numba_does():
         assert sum(1 for key in compiler._memo if compiler._CALL_TYPE in key) == len(cases)
 
 
+def _typeof_fails_remembered():
+    return sum(1 for key in compiler._memo if compiler._TYPEOF_FAILS in key)
+
+
 def test_remembered_value_types_are_numbas_and_other_values_are_typed_each_time():
     context = cpu_target.typing_context
-    values = [operator.getitem, min, range, np.float64, np.sqrt]
+    context.refresh()
+    values = [operator.getitem, min, range, np.sqrt, np.float64]  # typeof fails for all but the last
     expected = [context.resolve_value_type(value) for value in values]
-    array = np.zeros(3)
     with remembered_compile_work():
         assert [context.resolve_value_type(value) for value in values] == expected
         assert [context.resolve_value_type(value) for value in values] == expected
-        assert sum(1 for key in compiler._memo if compiler._VALUE_TYPE in key) == len(values)
-        assert context.resolve_value_type(array) == types.float64[::1]  # an array: not remembered
-        assert sum(1 for key in compiler._memo if compiler._VALUE_TYPE in key) == len(values)
+        assert _typeof_fails_remembered() == 4
+        assert context.resolve_value_type(np.zeros(3)) == types.float64[::1]  # an array: not remembered
+        assert _typeof_fails_remembered() == 4
+
+
+class _Widget:
+    """A class only this module's overloads make callable in a kernel."""
+
+
+@overload(_Widget)
+def _widget_of_a_float(x):
+    if isinstance(x, types.Float):
+        return lambda x: 2.0 * x
+
+
+def _widget(x):
+    return _Widget(x)
+
+
+def test_a_value_overloaded_again_while_compile_work_is_remembered_is_typed_with_every_overload():
+    # the memo keeps only that typeof fails for _Widget; the type Numba gives it gains a
+    # template with each overload registered
+    with remembered_compile_work():
+        assert njit(_widget)(1.5) == 3.0
+        assert _typeof_fails_remembered() >= 1
+
+        @overload(_Widget)
+        def _widget_of_an_int(x):
+            if isinstance(x, types.Integer):
+                return lambda x: x + 1
+
+        assert njit(_widget)(2) == 3
 
 
 def _unknown_attribute(x):
