@@ -253,16 +253,28 @@ def _inlining_remembered(method):
         callee_ir = _memo.get(key)
         if callee_ir is None:
             callee_ir = _remember(key, self.run_untyped_passes(function))
+        return self.inline_ir(caller_ir, block, i, callee_ir, function.__code__.co_freevars,
+                              arg_typs=arg_typs)
+    return inline_function
+
+
+def _copying_once(method):
+    """``InlineWorker.inline_ir`` copying the callee's IR with ``_CalleeBlockCopier``, for
+    the kernels' own pipeline: its untyped inlining (``InlineInlinables``, through
+    ``inline_function``) and its typed inlining of overloads (``InlineOverloads``)."""
+    def inline_ir(self, caller_ir, block, i, callee_ir, callee_freevars, arg_typs=None):
+        if not isinstance(self.pipeline, KernelCompiler):
+            return method(self, caller_ir, block, i, callee_ir, callee_freevars, arg_typs)
         inline_closurecall.copy = _CalleeBlockCopier()
         try:
-            _, callee_blocks, var_dict, new_blocks = self.inline_ir(
-                caller_ir, block, i, callee_ir, function.__code__.co_freevars, arg_typs=arg_typs)
+            _, callee_blocks, var_dict, new_blocks = method(
+                self, caller_ir, block, i, callee_ir, callee_freevars, arg_typs)
         finally:
             inline_closurecall.copy = copy
-        # no unchanged copy of the callee's IR was made (``_CalleeBlockCopier``): None in
-        # its place, where Numba's caller, ``InlineInlinables``, drops it
+        # no unchanged copy of the callee's IR was made: None in its place, where both
+        # of Numba's callers drop it
         return None, callee_blocks, var_dict, new_blocks
-    return inline_function
+    return inline_ir
 
 
 class _CalleeBlockCopier:
@@ -273,7 +285,7 @@ class _CalleeBlockCopier:
     before the inlining changed it (``InlineInlinables`` drops it). Here the blocks of
     one IR share one copy of their scope, as the original's do, and the second copy is
     the first's blocks themselves, which the inlining then changes (so the patched
-    ``inline_function`` returns None for that copy). The inlined IR is the same, with
+    ``inline_ir`` returns None for that copy). The inlined IR is the same, with
     the same names."""
 
     def __init__(self):
@@ -357,6 +369,7 @@ _REMEMBERED = ((typeinfer.TypeInferer, "resolve_call", lambda method: _rememberi
                 lambda method: _remembering(method, _call_type_key)),
                (BaseContext, "resolve_value_type", _value_remembering),
                (inline_closurecall.InlineWorker, "inline_function", _inlining_remembered),
+               (inline_closurecall.InlineWorker, "inline_ir", _copying_once),
                *((module, name, lambda numbas: _PLAIN_COLOURS) for module, name in _COLOUR_SCHEMES))
 """The methods replaced while compile work is remembered, each with the function that
 makes its replacement from Numba's method."""

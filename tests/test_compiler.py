@@ -128,7 +128,7 @@ def test_remembered_typing_types_a_function_as_numba_does():
 
 def test_numbas_typing_is_back_when_the_last_remembered_typing_ends():
     resolve_call, resolve_setitem = typeinfer.TypeInferer.resolve_call, BaseContext.resolve_setitem
-    inline_function = InlineWorker.inline_function
+    inline_function, inline_ir = InlineWorker.inline_function, InlineWorker.inline_ir
     get_call_type, resolve_value_type = types.Function.get_call_type, BaseContext.resolve_value_type
     colours = [getattr(module, name) for module, name in compiler._COLOUR_SCHEMES]
     with remembered_compile_work():
@@ -139,6 +139,7 @@ def test_numbas_typing_is_back_when_the_last_remembered_typing_ends():
     assert typeinfer.TypeInferer.resolve_call is resolve_call
     assert BaseContext.resolve_setitem is resolve_setitem
     assert InlineWorker.inline_function is inline_function
+    assert InlineWorker.inline_ir is inline_ir
     assert types.Function.get_call_type is get_call_type
     assert BaseContext.resolve_value_type is resolve_value_type
     assert [getattr(module, name) for module, name in compiler._COLOUR_SCHEMES] == colours
@@ -211,6 +212,41 @@ def test_each_inlined_callee_is_copied_by_the_block_copier(monkeypatch):
     # four places inlined, each copying its callee's blocks (_weighted has a loop, so
     # several) twice
     assert used.count(ir.Block) >= 4 * 2 * 2
+
+
+def _clipped(x, limit):
+    """Stands for a function the kernels call through an overload inlined when typed."""
+
+
+@overload(_clipped, inline="always")
+def _clipped_typed(x, limit):
+    def impl(x, limit):
+        if x > limit:  # several blocks
+            return limit
+        return x
+    return impl
+
+
+def _clips_twice(W, l):
+    return _clipped(W[l], 0.5) + 2.0 * _clipped(W[l + 1], -0.5)
+
+
+def test_an_overload_inlined_when_typed_is_copied_by_the_block_copier_and_computes_the_same(monkeypatch):
+    used = []
+
+    class Counting(compiler._CalleeBlockCopier):
+        def deepcopy(self, value, memo=None):
+            used.append(type(value))
+            return super().deepcopy(value, memo)
+
+    W = np.random.default_rng(7).normal(size=LANES + 1)
+    expected = [njit(**FAST)(_clips_twice)(W, lane) for lane in range(LANES)]
+    monkeypatch.setattr(compiler, "_CalleeBlockCopier", Counting)
+    with remembered_compile_work():
+        remembered = njit(**FAST)(_clips_twice)
+        got = [remembered(W, lane) for lane in range(LANES)]
+    assert used.count(ir.Block) >= 2 * 2 * 2  # two places, each copying several blocks twice
+    assert got == expected
 
 
 def _callee_blocks():
