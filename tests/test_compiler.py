@@ -198,7 +198,9 @@ def test_a_callee_inlined_from_remembered_ir_computes_what_numbas_inlining_compu
     assert _typed_ir(remembered) == _typed_ir(numba_own)  # the same code, the same names
 
 
-def test_each_inlined_callee_is_copied_by_the_block_copier(monkeypatch):
+@pytest.fixture
+def block_copies(monkeypatch):
+    """The types of what ``_CalleeBlockCopier``s are asked to copy, in order."""
     used = []
 
     class Counting(compiler._CalleeBlockCopier):
@@ -207,11 +209,15 @@ def test_each_inlined_callee_is_copied_by_the_block_copier(monkeypatch):
             return super().deepcopy(value, memo)
 
     monkeypatch.setattr(compiler, "_CalleeBlockCopier", Counting)
+    return used
+
+
+def test_each_inlined_callee_is_copied_by_the_block_copier(block_copies):
     with remembered_compile_work():
         njit(**FAST)(_inlines_two_callees_twice)(np.zeros(16 * LANES), 1)
     # four places inlined, each copying its callee's blocks (_weighted has a loop, so
     # several) twice
-    assert used.count(ir.Block) >= 4 * 2 * 2
+    assert block_copies.count(ir.Block) >= 4 * 2 * 2
 
 
 def _clipped(x, limit):
@@ -231,21 +237,14 @@ def _clips_twice(W, l):
     return _clipped(W[l], 0.5) + 2.0 * _clipped(W[l + 1], -0.5)
 
 
-def test_an_overload_inlined_when_typed_is_copied_by_the_block_copier_and_computes_the_same(monkeypatch):
-    used = []
-
-    class Counting(compiler._CalleeBlockCopier):
-        def deepcopy(self, value, memo=None):
-            used.append(type(value))
-            return super().deepcopy(value, memo)
-
+def test_an_overload_inlined_when_typed_is_copied_by_the_block_copier_and_computes_the_same(block_copies):
     W = np.random.default_rng(7).normal(size=LANES + 1)
     expected = [njit(**FAST)(_clips_twice)(W, lane) for lane in range(LANES)]
-    monkeypatch.setattr(compiler, "_CalleeBlockCopier", Counting)
+    assert not block_copies  # Numba's own inlining, outside remembered work
     with remembered_compile_work():
         remembered = njit(**FAST)(_clips_twice)
         got = [remembered(W, lane) for lane in range(LANES)]
-    assert used.count(ir.Block) >= 2 * 2 * 2  # two places, each copying several blocks twice
+    assert block_copies.count(ir.Block) >= 2 * 2 * 2  # two places, each copying several blocks twice
     assert got == expected
 
 
