@@ -143,25 +143,37 @@ _SCALAR = (types.Number, types.Boolean)
 _OPERATORS = frozenset(utils.OPERATORS_TO_BUILTINS)
 
 
+def _on_scalars(typing_key, args):
+    """Is this an operator on scalars (``a * b``, ``a < b``)?"""
+    return typing_key in _OPERATORS and all(isinstance(a, _SCALAR) for a in args)
+
+
+def _array_element(typing_key, args):
+    """Is this an integer index into an array read (getitem), or a scalar stored at one
+    (setitem)?"""
+    if not (len(args) >= 2 and isinstance(args[0], types.Array) and isinstance(args[1], types.Integer)):
+        return False
+    if typing_key is operator.getitem:
+        return len(args) == 2
+    return typing_key is operator.setitem and len(args) == 3 and isinstance(args[2], _SCALAR)
+
+
 def _call_key(inferer, fnty, pos_args, kw_args):
     """``TypeInferer.resolve_call``'s memo key and the context it types with: an
     operator on scalars or an integer index into an array (None: not remembered)."""
     if kw_args:
         return None
     if isinstance(fnty, types.Function):
-        if fnty.typing_key in _OPERATORS and all(isinstance(a, _SCALAR) for a in pos_args):
-            return (inferer.context, fnty, *pos_args), inferer.context
-        return None
-    if (fnty is operator.getitem and len(pos_args) == 2 and isinstance(pos_args[0], types.Array)
-            and isinstance(pos_args[1], types.Integer)):
-        return (inferer.context, fnty, *pos_args), inferer.context
-    return None
+        remembered = _on_scalars(fnty.typing_key, pos_args)
+    else:
+        remembered = fnty is operator.getitem and _array_element(fnty, pos_args)
+    return ((inferer.context, fnty, *pos_args), inferer.context) if remembered else None
 
 
 def _setitem_key(context, target, index, value):
     """``BaseContext.resolve_setitem``'s memo key and context: a scalar stored at an
     integer index of an array (None: not remembered)."""
-    if isinstance(target, types.Array) and isinstance(index, types.Integer) and isinstance(value, _SCALAR):
+    if _array_element(operator.setitem, (target, index, value)):
         return (context, operator.setitem, target, index, value), context
     return None
 
@@ -177,15 +189,8 @@ def _call_type_key(function_type, context, args, kws):
     (None: not remembered)."""
     if kws or not isinstance(function_type, types.Function):
         return None
-    key = (context, function_type, _CALL_TYPE, *args)
-    if function_type.typing_key in _OPERATORS and all(isinstance(a, _SCALAR) for a in args):
-        return key, context
-    if not (len(args) >= 2 and isinstance(args[0], types.Array) and isinstance(args[1], types.Integer)):
-        return None
-    if function_type.typing_key is operator.getitem and len(args) == 2:
-        return key, context
-    if function_type.typing_key is operator.setitem and len(args) == 3 and isinstance(args[2], _SCALAR):
-        return key, context
+    if _on_scalars(function_type.typing_key, args) or _array_element(function_type.typing_key, args):
+        return (context, function_type, _CALL_TYPE, *args), context
     return None
 
 
